@@ -39,11 +39,20 @@ execute_process(COMMAND git describe --always --dirty --tags
 if(NOT GB_GIT_DESCRIBE)
   set(GB_GIT_DESCRIBE "unknown")
 endif()
+execute_process(COMMAND git rev-parse HEAD
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE GB_GIT_COMMIT
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT GB_GIT_COMMIT)
+  set(GB_GIT_COMMIT "unknown")
+endif()
 
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(fits)
 add_subdirectory(piv)
+add_subdirectory(compare)
+add_subdirectory(pipeline)
+add_subdirectory(report)
 if(GB_BUILD_APP)
   add_subdirectory(app)
 endif()

@@ -6,7 +6,7 @@ JOBS       ?= $(shell nproc)
 CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 GRANBENCH  := $(BUILD)/app/granbench
 
-.PHONY: all setup configure build run test test-fast test-san bench format clean
+.PHONY: all setup configure build run test test-fast test-san test-gate suite baseline bench format clean
 
 all: build
 
@@ -19,12 +19,13 @@ $(BUILD)/CMakeCache.txt: | setup
 build: setup $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
 
-# The main job: the bundled default case, simulated and summarised.
+# The main job: the bundled benchmark suite (the cheap CI variants of every case in cases/), scored.
 run: build
-	@scripts/run_default.sh $(GRANBENCH)
+	@scripts/run_suite.sh $(GRANBENCH)
 
-# Unit, regression and end-to-end tests in the release build, then the unit tests again under ASan + UBSan.
-test: test-fast test-san
+# Unit, regression and end-to-end tests in the release build, the unit tests again under ASan + UBSan, then the
+# gate: every bundled case's CI variant scored against its targets and the committed baseline.
+test: test-fast test-san test-gate
 
 test-fast: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE 'bench|heavy'
@@ -35,6 +36,19 @@ $(BUILD_SAN)/CMakeCache.txt: | setup
 test-san: setup $(BUILD_SAN)/CMakeCache.txt
 	cmake --build $(BUILD_SAN) -j $(JOBS)
 	cd $(BUILD_SAN) && ctest --output-on-failure -j $(JOBS) -L unit
+
+# One thread per case, so that the values are bit-identical to the committed baseline's on any machine.
+GATE_FLAGS := --variant ci --threads 1 --baseline cases/baseline-ci.json
+test-gate: build
+	$(GRANBENCH) gate cases $(GATE_FLAGS) --out $(BUILD)/gate --quiet
+
+# Rewrites cases/baseline-ci.json from a fresh gate run (review the diff before committing it).
+baseline: build
+	$(GRANBENCH) gate cases $(GATE_FLAGS) --update-baseline --out $(BUILD)/gate
+
+# The full benchmark: every case as written (the 5000-disk scenes take minutes each).
+suite: build
+	$(GRANBENCH) gate cases --variant full --out run/full
 
 # The simulator against LAMMPS side by side, then the fits and PIV micro-benchmarks (medians of 5).
 bench: build

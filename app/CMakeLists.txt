@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # One file per subcommand; a new subcommand adds its file and its module here and one line in main.cpp.
-set(GB_APP_SOURCES main.cpp cmd_run.cpp cmd_collide.cpp cmd_render.cpp cmd_piv.cpp cmd_detect.cpp cmd_bench.cpp cmd_fit.cpp)
-set(GB_APP_LIBS gb::core gb::sim gb::piv gb::fits)
+set(GB_APP_SOURCES main.cpp cmd_run.cpp cmd_collide.cpp cmd_render.cpp cmd_piv.cpp cmd_detect.cpp cmd_bench.cpp cmd_fit.cpp cmd_compare.cpp cmd_report.cpp interrupt.cpp)
+set(GB_APP_LIBS gb::core gb::sim gb::piv gb::fits gb::compare gb::pipeline gb::report)
 
 add_executable(granbench ${GB_APP_SOURCES})
 target_link_libraries(granbench PRIVATE ${GB_APP_LIBS} CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)

@@ -1,41 +1,38 @@
 // SPDX-License-Identifier: MIT
-// granbench run CASE.toml [--out DIR]: simulate a case into DIR/trajectory.h5.
+// granbench run CASE.toml [--out DIR] [--variant V] [--set KEY=VALUE ...]: simulate a case into
+// DIR/trajectory.h5.
 #include <fmt/core.h>
 
-#include <atomic>
 #include <cmath>
-#include <csignal>
 #include <limits>
 
 #include "app/commands.hpp"
+#include "app/interrupt.hpp"
+#include "compare/metric.hpp"
 #include "core/case.hpp"
 #include "sim/run.hpp"
 
 namespace gb::app {
-
-namespace {
-std::atomic<bool> g_stop{false};
-extern "C" void on_interrupt(int) {
-  g_stop.store(true);
-}
-}  // namespace
 
 void add_run_command(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("run", "Simulate a case; writes DIR/trajectory.h5 (H5MD)");
   auto case_file = std::make_shared<std::string>();
   auto out_dir = std::make_shared<std::string>();
   auto quiet = std::make_shared<bool>(false);
+  auto options = std::make_shared<core::CaseOptions>();
   cmd->add_option("case", *case_file, "case.toml")->required();
+  cmd->add_option("--variant", options->variant, "full, or a [variants.<name>] of the case")
+      ->capture_default_str();
+  cmd->add_option("--set", options->set, "override a key, e.g. model.A=0.5 or run.t_end=0.2 (repeatable)");
   cmd->add_option("--out", *out_dir, "output directory (default: run/<case name>)");
   cmd->add_flag("--quiet", *quiet, "no progress line");
-  cmd->callback([case_file, out_dir, quiet, &status] {
-    const auto c = core::load_case(*case_file);
+  cmd->callback([case_file, out_dir, quiet, options, &status] {
+    const auto c = core::load_case(*case_file, *options);
+    compare::check_targets(c);  // a case with a bad target is bad input, found before the run
     const std::filesystem::path out =
         out_dir->empty() ? std::filesystem::path("run") / c.name : std::filesystem::path(*out_dir);
-    std::signal(SIGINT, on_interrupt);
-    std::signal(SIGTERM, on_interrupt);
     sim::RunControl control;
-    control.stop = &g_stop;
+    control.stop = &catch_interrupts();
     control.progress_interval_s = 2.0;
     if (!*quiet) {
       control.progress = [](const sim::RunProgress& p) {

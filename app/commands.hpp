@@ -14,5 +14,9 @@ void add_render_command(CLI::App& app, int& status);
 void add_piv_command(CLI::App& app, int& status);
 void add_detect_command(CLI::App& app, int& status);
 void add_fit_command(CLI::App& app, int& status);
+// pipeline, score, suite, gate (app/cmd_compare.cpp); argv is recorded in the scorecards' provenance.
+void add_compare_commands(CLI::App& app, int& status, int argc, char** argv);
+// report (app/cmd_report.cpp): SUITE_DIR -> SUITE_DIR/report/index.html
+void add_report_command(CLI::App& app, int& status);
 
 }  // namespace gb::app

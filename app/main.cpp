@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   gb::app::add_piv_command(app, status);
   gb::app::add_detect_command(app, status);
   gb::app::add_fit_command(app, status);
+  gb::app::add_compare_commands(app, status, argc, argv);
+  gb::app::add_report_command(app, status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "core/error.hpp"
@@ -32,6 +34,10 @@ constexpr Choice<InitialSource> source_choices[] = {{"clusters", InitialSource::
                                                     {"csv", InitialSource::csv}};
 constexpr Choice<Units::System> system_choices[] = {{"reduced", Units::System::reduced},
                                                     {"physical", Units::System::physical}};
+constexpr Choice<TargetSource> target_source_choices[] = {{"simulation", TargetSource::simulation},
+                                                          {"piv", TargetSource::piv}};
+constexpr Choice<Expectation> expectation_choices[] = {{"pass", Expectation::pass},
+                                                       {"fail", Expectation::fail}};
 
 template <class E, std::size_t N>
 std::string_view name_of(const Choice<E> (&choices)[N], E value) {
@@ -66,8 +72,12 @@ class Section {
 
   InputError error(const toml::node* node, std::string_view key, std::string_view what) const {
     if (node == nullptr) return InputError(fmt::format("{}: {}: {}", file_, key_path(key), what));
-    return InputError(fmt::format("{}:{}: {} = {}: {}", file_, node->source().begin.line, key_path(key),
-                                  describe(*node), what));
+    const auto& src = node->source();
+    if (src.path && *src.path != file_) {  // a --set override: no line of the case file to name
+      return InputError(fmt::format("{}: {} = {}: {}", *src.path, key_path(key), describe(*node), what));
+    }
+    return InputError(
+        fmt::format("{}:{}: {} = {}: {}", file_, src.begin.line, key_path(key), describe(*node), what));
   }
 
   const toml::node* find(std::string_view key) {
@@ -134,6 +144,7 @@ class Section {
   }
 
   const toml::table& table() const { return table_; }
+  const std::vector<std::string_view>& known() const { return known_; }
 
   void finish() const {
     for (auto&& [k, v] : table_) {
@@ -240,8 +251,9 @@ void parse_model(Section s, ModelSpec& m) {
   }
 }
 
-void parse_run(Section s, const Units& u, RunSpec& r) {
-  r.t_end = u.time(s.number("t_end", std::nullopt, Accept::positive));
+void parse_run(Section s, const Units& u, RunSpec& r, bool needs_t_end) {
+  r.t_end = u.time(s.number("t_end", needs_t_end ? std::nullopt : std::optional<double>(0.0),
+                            needs_t_end ? Accept::positive : Accept::non_negative));
   if (const auto* dt = s.find("dt")) {
     if (dt->is_string() && dt->as_string()->get() == "auto") {
       r.dt.reset();
@@ -263,7 +275,163 @@ void parse_run(Section s, const Units& u, RunSpec& r) {
   s.finish();
 }
 
+void parse_film(Section s, FilmSpec& f) {
+  f.enabled = true;
+  f.px_per_cm = s.number("px_per_cm", 12.5, Accept::positive);
+  if (const auto* size = s.find("size")) {
+    const auto* arr = size->as_array();
+    if (arr == nullptr || arr->size() != 2 || !(*arr)[0].is_integer() || !(*arr)[1].is_integer() ||
+        (*arr)[0].as_integer()->get() < 16 || (*arr)[1].as_integer()->get() < 16 ||
+        (*arr)[0].as_integer()->get() > 16384 || (*arr)[1].as_integer()->get() > 16384) {
+      throw s.error(size, "size", "expected [width, height] in pixels, integers in [16, 16384]");
+    }
+    f.width = static_cast<int>((*arr)[0].as_integer()->get());
+    f.height = static_cast<int>((*arr)[1].as_integer()->get());
+  }
+  s.finish();
+}
+
+// A [lo, hi] array of two finite numbers with lo <= hi.
+std::pair<double, double> number_range(Section& s, std::string_view key,
+                                       std::optional<std::pair<double, double>> fallback,
+                                       bool open_ends = false) {
+  const auto* node = s.find(key);
+  if (node == nullptr) {
+    if (!fallback) throw s.error(nullptr, key, "missing, expected [low, high]");
+    return *fallback;
+  }
+  const auto* arr = node->as_array();
+  if (arr == nullptr || arr->size() != 2 || !(*arr)[0].is_number() || !(*arr)[1].is_number()) {
+    throw s.error(node, key, "expected [low, high], two numbers");
+  }
+  const double lo = *(*arr)[0].value<double>();
+  const double hi = *(*arr)[1].value<double>();
+  if (std::isnan(lo) || std::isnan(hi) || (!open_ends && (std::isinf(lo) || std::isinf(hi)))) {
+    throw s.error(node, key,
+                  open_ends ? "ends must be numbers (-inf and inf allowed)" : "both ends must be finite");
+  }
+  if (lo > hi) throw s.error(node, key, "low > high; expected [low, high]");
+  return {lo, hi};
+}
+
+void parse_pairs(Section s, const Units& u, PairsSpec& p) {
+  p.count = static_cast<int>(s.integer("count", 15, 1));
+  const auto speed = number_range(s, "speed", std::nullopt);
+  if (speed.first <= 0.0) throw s.error(s.find("speed"), "speed", "speeds must be > 0");
+  p.speed_lo = u.velocity(speed.first);
+  p.speed_hi = u.velocity(speed.second);
+  const auto b = number_range(s, "impact_parameter", std::pair{0.0, 1.0});
+  if (b.first < 0.0 || b.second > 1.0) {
+    throw s.error(s.find("impact_parameter"), "impact_parameter",
+                  "expected b / (2 sigma) within [0, 1] (drawn in [lo, hi); 1 is a grazing miss)");
+  }
+  p.impact_lo = b.first;
+  p.impact_hi = b.second;
+  p.seed = static_cast<std::uint64_t>(s.integer("seed", 1, 0));
+  s.finish();
+}
+
+TargetSpec parse_target(Section s, int index, const Units& case_units, const std::string& variant,
+                        const std::filesystem::path& case_file, bool& applies) {
+  TargetSpec t;
+  t.index = index;
+  const auto* metric = s.find("metric");
+  if (metric == nullptr || !metric->is_string()) {
+    throw s.error(metric, "metric", "missing, expected the name of a metric (docs/compare.md)");
+  }
+  t.metric = std::string(metric->as_string()->get());
+  t.line = static_cast<int>(metric->source().begin.line);
+  t.source = s.choice("source", TargetSource::simulation, target_source_choices);
+  const auto* expected = s.find("expected");
+  if (expected == nullptr) throw s.error(nullptr, "expected", "missing, expected a value or [low, high]");
+  if (expected->is_number()) {
+    t.expected_lo = t.expected_hi = *expected->value<double>();
+    if (!std::isfinite(t.expected_lo)) throw s.error(expected, "expected", "must be finite");
+  } else if (expected->is_array()) {
+    const auto r = number_range(s, "expected", std::nullopt, true);  // one-sided: [-inf, x] or [x, inf]
+    t.expected_lo = r.first;
+    t.expected_hi = r.second;
+    t.is_range = true;
+  } else {
+    throw s.error(expected, "expected", "expected a value or [low, high]");
+  }
+  t.tolerance = s.number("tolerance", 0.0, Accept::non_negative);
+  if (s.table().contains("baseline_tolerance")) {
+    t.baseline_tolerance = s.number("baseline_tolerance", 0.0, Accept::non_negative);
+  }
+  t.expect = s.choice("expect", Expectation::pass, expectation_choices);
+  t.reason = s.text("reason").value_or("");
+  if (t.expect == Expectation::fail && t.reason.empty()) {
+    throw s.error(
+        s.find("expect"), "expect",
+        "a known finding needs its reason: add reason = \"why the paper's model misses it (source)\"");
+  }
+  t.units = s.choice("units", case_units.system, system_choices);
+  applies = true;
+  if (const auto* v = s.find("variants")) {
+    const auto* arr = v->as_array();
+    if (arr == nullptr || arr->empty() || !arr->is_homogeneous(toml::node_type::string)) {
+      throw s.error(v, "variants", "expected a list of variant names, e.g. [\"full\"]");
+    }
+    applies = false;
+    for (const auto& name : *arr)
+      applies = applies || name.as_string()->get() == variant;
+  }
+  // Everything else is the metric's own: kept as written, checked by compare/.
+  for (auto&& [k, v] : s.table()) {
+    const std::string key(k.str());
+    if (std::find(s.known().begin(), s.known().end(), key) != s.known().end()) continue;
+    TargetKey tk;
+    tk.line = static_cast<int>(v.source().begin.line);
+    if (v.is_number()) {
+      tk.value = *v.value<double>();
+    } else if (v.is_string()) {
+      tk.value = std::string(v.as_string()->get());
+      if (key == "reference") {  // a file, relative to the case file (like initial.file)
+        std::filesystem::path p(std::get<std::string>(tk.value));
+        if (p.is_relative()) p = case_file.parent_path() / p;
+        tk.value = std::filesystem::absolute(p).lexically_normal().string();
+      }
+    } else if (const auto* arr = v.as_array(); arr != nullptr && arr->is_homogeneous(toml::node_type::none)) {
+      std::vector<double> values;
+      for (const auto& e : *arr) {
+        if (!e.is_number()) throw s.error(&v, key, "expected a number, a string or an array of numbers");
+        values.push_back(*e.value<double>());
+      }
+      tk.value = std::move(values);
+    } else {
+      throw s.error(&v, key, "expected a number, a string or an array of numbers");
+    }
+    t.keys.emplace(key, std::move(tk));
+  }
+  return t;
+}
+
+// Moves every key of `src` into `dst`, merging tables key by key (arrays and values replace). Moving keeps
+// each node's source line, so that errors in an override point at the override.
+void merge_into(toml::table& dst, toml::table&& src) {
+  for (auto&& [k, v] : src) {
+    auto* existing = dst.get(k);
+    if (v.is_table() && existing != nullptr && existing->is_table()) {
+      merge_into(*existing->as_table(), std::move(*v.as_table()));
+    } else {
+      dst.insert_or_assign(k, std::move(v));
+    }
+  }
+}
+
 }  // namespace
+
+std::string_view to_string(TargetSource v) {
+  return name_of(target_source_choices, v);
+}
+std::string_view to_string(Expectation v) {
+  return name_of(expectation_choices, v);
+}
+
+std::string TargetSpec::label() const {
+  return fmt::format("target {} ({})", index + 1, metric);
+}
 
 std::string_view to_string(Walls v) {
   return name_of(walls_choices, v);
@@ -278,7 +446,82 @@ std::string_view to_string(InitialSource v) {
   return name_of(source_choices, v);
 }
 
-Case parse_case(std::string_view text, const std::filesystem::path& file_for_messages) {
+namespace {
+
+// The [variants.<name>] table applied over the case (and removed from it), then the --set overrides.
+void apply_variant_and_overrides(toml::table& root, const std::string& file, const CaseOptions& options,
+                                 Case& c) {
+  if (auto* node = root.get("variants")) {
+    if (!node->is_table()) {
+      throw InputError(
+          fmt::format("{}:{}: variants: expected tables [variants.<name>]", file, node->source().begin.line));
+    }
+    toml::table variants = std::move(*node->as_table());
+    root.erase("variants");
+    for (auto&& [name, table] : variants) {
+      if (name.str() == "full") {
+        throw InputError(
+            fmt::format("{}:{}: variants.full: \"full\" is the case as written; choose another name", file,
+                        table.source().begin.line));
+      }
+      if (!table.is_table()) {
+        throw InputError(
+            fmt::format("{}:{}: variants.{}: expected a table", file, table.source().begin.line, name.str()));
+      }
+      c.variants.emplace_back(name.str());
+    }
+    for (auto&& [name, table] : variants) {
+      auto& t = *table.as_table();
+      const auto* why = t.get("why");
+      if (why == nullptr || !why->is_string() || why->as_string()->get().empty()) {
+        throw InputError(
+            fmt::format("{}:{}: variants.{}.why: missing, expected a sentence saying why this "
+                        "variant is still a fair test",
+                        file, t.source().begin.line, name.str()));
+      }
+      for (const char* forbidden : {"name", "variants", "target"}) {
+        if (const auto* f = t.get(forbidden)) {
+          throw InputError(fmt::format(
+              "{}:{}: variants.{}.{}: a variant cannot change this; targets choose their variants with "
+              "`variants = [...]`",
+              file, f->source().begin.line, name.str(), forbidden));
+        }
+      }
+      if (name.str() != options.variant) continue;
+      c.variant = options.variant;
+      c.variant_why = std::string(why->as_string()->get());
+      t.erase("why");
+      merge_into(root, std::move(t));
+    }
+  }
+  if (options.variant != "full" && c.variant != options.variant && !options.fallback_to_full) {
+    std::vector<std::string_view> names{"full"};
+    for (const auto& v : c.variants)
+      names.emplace_back(v);
+    throw InputError(fmt::format("{}: variant '{}': not defined{}; the case has {}", file, options.variant,
+                                 did_you_mean(options.variant, names), quoted_list(names)));
+  }
+  for (const auto& assignment : options.set) {
+    const auto eq = assignment.find('=');
+    const std::string where = fmt::format("--set '{}'", assignment);
+    if (eq == std::string::npos || eq == 0) {
+      throw InputError(fmt::format("{}: expected KEY=VALUE, e.g. model.A=0.5", where));
+    }
+    toml::table snippet;
+    try {
+      snippet =
+          toml::parse(fmt::format("{} = {}", assignment.substr(0, eq), assignment.substr(eq + 1)), where);
+    } catch (const toml::parse_error& e) {
+      throw InputError(fmt::format("{}: not a TOML key and value: {}", where, e.description()));
+    }
+    merge_into(root, std::move(snippet));
+  }
+}
+
+}  // namespace
+
+Case parse_case(std::string_view text, const std::filesystem::path& file_for_messages,
+                const CaseOptions& options) {
   const std::string file = file_for_messages.string();
   toml::table root;
   try {
@@ -288,57 +531,108 @@ Case parse_case(std::string_view text, const std::filesystem::path& file_for_mes
   }
   Case c;
   c.file = file_for_messages;
+  apply_variant_and_overrides(root, file, options, c);
   Section top(root, "", file);
   c.name = top.text("name").value_or(file_for_messages.parent_path().filename().string());
   c.description = top.text("description").value_or("");
+  // A resolved case records the variant it was made from.
+  if (auto v = top.text("variant")) c.variant = *v;
+  if (auto v = top.text("variant_why")) c.variant_why = *v;
   if (auto units = top.sub("units")) parse_units(*units, c.units);
-  parse_box(top.require_sub("box"), c.units, c.box);
-  parse_initial(top.require_sub("initial"), c.units, file_for_messages, c.initial);
+  if (auto pairs = top.sub("pairs")) {
+    parse_pairs(*pairs, c.units, c.pairs);
+    for (const char* scene : {"box", "initial", "film"}) {
+      if (const auto* node = root.get(scene)) {
+        throw top.error(node, scene, "a [pairs] case has no scene; remove it");
+      }
+    }
+  } else {
+    parse_box(top.require_sub("box"), c.units, c.box);
+    parse_initial(top.require_sub("initial"), c.units, file_for_messages, c.initial);
+  }
   c.model.params = ParamTable(fmt::format("{}: model", file));
   if (auto model = top.sub("model")) parse_model(*model, c.model);
-  parse_run(top.require_sub("run"), c.units, c.run);
+  if (auto run = top.sub("run")) {
+    parse_run(*run, c.units, c.run, !c.is_pairs());
+  } else if (!c.is_pairs()) {
+    throw top.error(nullptr, "run", "missing, expected a [run] table");
+  }
+  if (auto film = top.sub("film")) {
+    parse_film(*film, c.film);
+    if (!(c.run.frame_interval > 0.0)) {
+      throw top.error(
+          nullptr, "run.frame_interval",
+          "a filmed case ([film]) needs frames: set run.frame_interval to the camera's frame interval");
+    }
+  }
+  if (const auto* targets = top.find("target")) {
+    const auto* arr = targets->as_array();
+    if (arr == nullptr || !arr->is_homogeneous(toml::node_type::table)) {
+      throw top.error(targets, "target", "expected [[target]] tables");
+    }
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      Section ts(*(*arr)[i].as_table(), fmt::format("target[{}]", i + 1), file);
+      bool applies = true;
+      auto t = parse_target(ts, static_cast<int>(i), c.units, c.variant, file_for_messages, applies);
+      if (t.source == TargetSource::piv && !c.film.enabled) {
+        throw InputError(
+            fmt::format("{}:{}: {}: source = \"piv\" needs film, and the case has no [film] table", file,
+                        t.line, t.label()));
+      }
+      if (applies) c.targets.push_back(std::move(t));
+    }
+  }
   top.finish();
   return c;
 }
 
-Case load_case(const std::filesystem::path& file) {
+Case load_case(const std::filesystem::path& file, const CaseOptions& options) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw IoError(fmt::format("{}: cannot open case file", file.string()));
   std::ostringstream text;
   text << in.rdbuf();
-  return parse_case(text.str(), file);
+  return parse_case(text.str(), file, options);
 }
 
 std::string Case::resolved_toml() const {
   toml::table root;
   root.insert("name", name);
   root.insert("description", description);
+  root.insert("variant", variant);
+  if (!variant_why.empty()) root.insert("variant_why", variant_why);
   root.insert("units", toml::table{{"system", "reduced"},
                                    {"sigma_cm", units.sigma_cm},
                                    {"sound_speed_cm_s", units.sound_speed_cm_s}});
-  root.insert("box",
-              toml::table{{"width", box.width}, {"height", box.height}, {"walls", to_string(box.walls)}});
-  toml::table init{{"source", to_string(initial.source)}, {"max_overlap", initial.max_overlap}};
-  if (initial.source == InitialSource::csv) {
-    init.insert("file", initial.csv_file.string());
+  if (is_pairs()) {
+    root.insert("pairs", toml::table{{"count", pairs.count},
+                                     {"speed", toml::array{pairs.speed_lo, pairs.speed_hi}},
+                                     {"impact_parameter", toml::array{pairs.impact_lo, pairs.impact_hi}},
+                                     {"seed", static_cast<std::int64_t>(pairs.seed)}});
   } else {
-    const auto& k = initial.clusters;
-    toml::table cl{{"shape", to_string(k.shape)},
-                   {"packing", to_string(k.packing)},
-                   {"phi0", k.phi0},
-                   {"jitter", k.jitter},
-                   {"seed", static_cast<std::int64_t>(k.seed)},
-                   {"v0", k.v0},
-                   {"gap", k.gap}};
-    if (k.n > 0) {
-      cl.insert("n", k.n);
-      cl.insert("aspect", k.aspect);
+    root.insert("box",
+                toml::table{{"width", box.width}, {"height", box.height}, {"walls", to_string(box.walls)}});
+    toml::table init{{"source", to_string(initial.source)}, {"max_overlap", initial.max_overlap}};
+    if (initial.source == InitialSource::csv) {
+      init.insert("file", initial.csv_file.string());
     } else {
-      cl.insert("semi_axes", toml::array{k.semi_axis_x, k.semi_axis_y});
+      const auto& k = initial.clusters;
+      toml::table cl{{"shape", to_string(k.shape)},
+                     {"packing", to_string(k.packing)},
+                     {"phi0", k.phi0},
+                     {"jitter", k.jitter},
+                     {"seed", static_cast<std::int64_t>(k.seed)},
+                     {"v0", k.v0},
+                     {"gap", k.gap}};
+      if (k.n > 0) {
+        cl.insert("n", k.n);
+        cl.insert("aspect", k.aspect);
+      } else {
+        cl.insert("semi_axes", toml::array{k.semi_axis_x, k.semi_axis_y});
+      }
+      init.insert("clusters", std::move(cl));
     }
-    init.insert("clusters", std::move(cl));
+    root.insert("initial", std::move(init));
   }
-  root.insert("initial", std::move(init));
   toml::table law_table{{"law", model.law}};
   for (const auto& [k, v] : model.params.values())
     law_table.insert(k, v);
@@ -355,6 +649,43 @@ std::string Case::resolved_toml() const {
     r.insert("dt", "auto");
   }
   root.insert("run", std::move(r));
+  if (film.enabled) {
+    root.insert("film",
+                toml::table{{"px_per_cm", film.px_per_cm}, {"size", toml::array{film.width, film.height}}});
+  }
+  if (!targets.empty()) {
+    toml::array list;
+    for (const auto& t : targets) {
+      toml::table tt{{"metric", t.metric}, {"source", to_string(t.source)}};
+      if (t.is_range) {
+        tt.insert("expected", toml::array{t.expected_lo, t.expected_hi});
+      } else {
+        tt.insert("expected", t.expected_lo);
+      }
+      tt.insert("tolerance", t.tolerance);
+      if (t.baseline_tolerance) tt.insert("baseline_tolerance", *t.baseline_tolerance);
+      if (t.expect == Expectation::fail) tt.insert("expect", "fail");
+      if (!t.reason.empty()) tt.insert("reason", t.reason);
+      tt.insert("units", name_of(system_choices, t.units));
+      for (const auto& [k, v] : t.keys) {
+        std::visit(
+            [&tt, &k](const auto& x) {
+              using X = std::decay_t<decltype(x)>;
+              if constexpr (std::is_same_v<X, std::vector<double>>) {
+                toml::array a;
+                for (const double e : x)
+                  a.push_back(e);
+                tt.insert(k, std::move(a));
+              } else {
+                tt.insert(k, x);
+              }
+            },
+            v.value);
+      }
+      list.push_back(std::move(tt));
+    }
+    root.insert("target", std::move(list));
+  }
   std::ostringstream os;
   os << toml::toml_formatter{root};
   return os.str();

@@ -7,8 +7,10 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/params.hpp"
+#include "core/target.hpp"
 #include "core/units.hpp"
 
 namespace gb::core {
@@ -74,22 +76,60 @@ struct RunSpec {
   int threads = 1;
 };
 
+// [film]: the run is filmed as the experiment's camera would (render), and the film is measured (PIV), so
+// that targets with source = "piv" have something to read. The frame rate is the run's frame interval.
+struct FilmSpec {
+  bool enabled = false;
+  double px_per_cm = 12.5;  // the paper's camera (Sec. II)
+  int width = 1200;         // px
+  int height = 1200;
+};
+
+// [pairs]: isolated two-disk collisions (paper Sec. IV A), each its own short run, instead of a scene.
+struct PairsSpec {
+  int count = 0;                            // 0: not a pairs case
+  double speed_lo = 0.0, speed_hi = 0.0;    // relative speed, uniform in [lo, hi] (sigma/tau)
+  double impact_lo = 0.0, impact_hi = 1.0;  // impact parameter b / (2 sigma), uniform in [lo, hi)
+  std::uint64_t seed = 1;
+};
+
 struct Case {
   std::filesystem::path file;  // where it was read from (for messages)
   std::string name;
   std::string description;
+  // The variant this is ("full": the case as written; or a [variants.<name>] table applied over it) and why
+  // that variant is still a fair test (the table's `why`).
+  std::string variant = "full";
+  std::string variant_why;
+  std::vector<std::string> variants;  // the variants the case file defines, besides "full"
   Units units;
   BoxSpec box;
   InitialSpec initial;
+  PairsSpec pairs;
   ModelSpec model;
   RunSpec run;
+  FilmSpec film;
+  std::vector<TargetSpec> targets;  // those that apply to `variant`
 
-  // The case as run, in reduced units and with every default filled in: a valid case file of its own.
+  bool is_pairs() const { return pairs.count > 0; }
+
+  // The case as run, in reduced units and with every default filled in, the variant applied and only its
+  // targets (each with its `units`): a valid case file of its own.
   std::string resolved_toml() const;
 };
 
+struct CaseOptions {
+  // "full" (the case as written) or the name of one of its [variants.<name>] tables. A name the case does
+  // not define falls back to "full" when fallback_to_full is set, and is an error otherwise.
+  std::string variant = "full";
+  bool fallback_to_full = false;
+  // Overrides applied last, each "key.path=VALUE" with a TOML value (e.g. "model.A=0.5").
+  std::vector<std::string> set;
+};
+
 // Throws InputError ("file:line: key = value: what was expected") or IoError (unreadable file).
-Case load_case(const std::filesystem::path& file);
-Case parse_case(std::string_view text, const std::filesystem::path& file_for_messages);
+Case load_case(const std::filesystem::path& file, const CaseOptions& options = {});
+Case parse_case(std::string_view text, const std::filesystem::path& file_for_messages,
+                const CaseOptions& options = {});
 
 }  // namespace gb::core

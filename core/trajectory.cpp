@@ -160,6 +160,7 @@ TrajectoryReader::TrajectoryReader(const std::filesystem::path& path) : path_(pa
     if (H5Aexists(params.get(), "sound_speed_cm_s") > 0) {
       sound_speed_cm_s_ = h5::read_double_attribute(params.get(), "sound_speed_cm_s");
     }
+    if (H5Aexists(params.get(), "dt") > 0) dt_ = h5::read_double_attribute(params.get(), "dt");
     if (H5Aexists(params.get(), "complete") > 0)
       complete_ = h5::read_double_attribute(params.get(), "complete") != 0;
   }

@@ -98,6 +98,7 @@ class TrajectoryReader {
   const std::string& case_toml() const { return case_toml_; }
   double sigma_cm() const { return sigma_cm_; }
   double sound_speed_cm_s() const { return sound_speed_cm_s_; }
+  double dt() const { return dt_; }  // tau, /parameters@dt (0 when the file has none)
   bool complete() const { return complete_; }
   Frame frame(std::size_t k) const;
   std::vector<std::string> observable_names() const;
@@ -114,6 +115,7 @@ class TrajectoryReader {
   std::string case_toml_;
   double sigma_cm_ = 0.8;
   double sound_speed_cm_s_ = 3.0e5;
+  double dt_ = 0.0;
   bool complete_ = true;
 };
 

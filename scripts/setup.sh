@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libhdf5-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libopencv-dev libgsl-dev gnuplot-nox python3-h5py python3-numpy
+  chromium tidy  # the report's browser test and HTML check (tests/report/report_cli_test.cpp)
 )
 missing=()
 for p in "${packages[@]}"; do

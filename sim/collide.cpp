@@ -55,6 +55,7 @@ CollisionResult collide(const CollisionSetup& setup) {
   Simulation sim(std::move(s), Box{0.0, 0.0, false}, setup.law, dt);
   const double e0 = energy(sim.state());
   const PairFrame before = pair_frame(sim.state());
+  const auto obs_before = sim.observe();
 
   CollisionResult out;
   out.dt = dt;
@@ -91,6 +92,12 @@ CollisionResult collide(const CollisionSetup& setup) {
   out.energy_ratio = energy(sim.state()) / e0;
   out.energy_ratio_translational = obs.E_T / e0;
   out.energy_ratio_rotational = obs.E_R / e0;
+  out.px_before = obs_before.momentum_x;
+  out.py_before = obs_before.momentum_y;
+  out.L_before = obs_before.angular_momentum;
+  out.px_after = obs.momentum_x;
+  out.py_after = obs.momentum_y;
+  out.L_after = obs.angular_momentum;
   return out;
 }
 

@@ -8,8 +8,14 @@
 //   eps_n = -v_n'/v_n,  v_n = (v_0 - v_1).n
 //   eps_t = -v_t'/v_t,  v_t = (v_0 - v_1).t - sigma (omega_0 + omega_1)   (-1: smooth disks; 0: rolling)
 //   energy ratio = (E_T + E_R) after / (E_T + E_R) before; contact time = duration of overlap (interpolated).
+// The conserved quantities are measured on the integrated state (sim::observe), not assumed: at the start the
+// total momentum is (0, 0) and the angular momentum about the centre of mass L = m (x vy - y vx) summed over
+// the disks = b v / 2 (m = 1); after the contact they differ from that by the integration's round-off only
+// (the contact point's lever arms add up to the centre distance, sim/contact/force_loop.hpp).
+//   P = sum_i m_i v_i;  L = sum_i m_i (r_i - r_cm) x v_i + I_i omega_i,  I_i = m_i r_i^2 / 2.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 
 #include "sim/contact/law_list.hpp"
@@ -35,6 +41,10 @@ struct CollisionResult {
   double max_overlap = 0.0;                 // sigma
   double dt = 0.0;
   std::int64_t steps = 0;
+  // Total momentum (m sigma/tau) and angular momentum about the pair's centre of mass, spin included
+  // (m sigma^2/tau), at the start (before the contact) and at the end (after the separation).
+  double px_before = 0.0, py_before = 0.0, px_after = 0.0, py_after = 0.0;
+  double L_before = 0.0, L_after = 0.0;
 };
 
 CollisionResult collide(const CollisionSetup& setup);

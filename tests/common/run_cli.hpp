@@ -24,14 +24,17 @@ inline CommandResult run_command(const std::string& command_line) {
   if (pipe == nullptr) return r;
   std::array<char, 4096> buf{};
   std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0)
+    r.output.append(buf.data(), n);
   const int raw = ::pclose(pipe);
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   return r;
 }
 
 #ifdef GB_EXE
-inline CommandResult granbench(const std::string& args) { return run_command(std::string(GB_EXE) + " " + args); }
+inline CommandResult granbench(const std::string& args) {
+  return run_command(std::string(GB_EXE) + " " + args);
+}
 #endif
 
 // Each argument single-quoted for the shell, followed by a space.

@@ -7,6 +7,8 @@
 
 #include "core/error.hpp"
 
+#include <filesystem>
+
 namespace gb::core {
 namespace {
 
@@ -113,6 +115,197 @@ TEST(Case, ModelParametersAreValidatedByTheLaw) {
 TEST(Case, MissingFileIsAnIoError) {
   EXPECT_THAT([] { load_case("/nonexistent/case.toml"); },
               ThrowsMessage<IoError>(HasSubstr("/nonexistent/case.toml: cannot open case file")));
+}
+
+}  // namespace
+}  // namespace gb::core
+
+namespace gb::core {
+namespace {
+
+using testing::HasSubstr;
+using testing::ThrowsMessage;
+
+const std::string with_targets = R"toml(
+name = "t"
+[units]
+system = "physical"
+[box]
+width = 60.0
+height = 60.0
+[initial.clusters]
+n = 10
+v0 = 52.0
+[run]
+t_end = 0.5
+frame_interval = 0.01
+[film]
+px_per_cm = 12.5
+size = [400, 300]
+[[target]]
+metric = "energy_after_jam"
+expected = [0.05, 0.20]
+[[target]]
+metric = "sigma_exponent"
+source = "piv"
+expected = 1.5
+tolerance = 0.25
+window = [0.02, 0.2]
+reference = "ref.csv"
+component = "x"
+[[target]]
+metric = "t_jam"
+expected = 0.1
+expect = "fail"
+reason = "the paper's model is too elastic (Sec. IV C)"
+variants = ["full"]
+[variants.ci]
+why = "fewer disks keep the front's shape; a shorter run still holds the collision"
+[variants.ci.initial.clusters]
+n = 4
+[variants.ci.run]
+t_end = 0.2
+)toml";
+
+TEST(CaseTargets, CommonKeysTypedAndTheMetricsKeysKeptWithTheirLines) {
+  const Case c = parse_case(with_targets, "cases/t/case.toml");
+  ASSERT_EQ(c.targets.size(), 3u);
+  const auto& a = c.targets[0];
+  EXPECT_EQ(a.metric, "energy_after_jam");
+  EXPECT_TRUE(a.is_range);
+  EXPECT_EQ(a.expected_lo, 0.05);
+  EXPECT_EQ(a.expected_hi, 0.20);
+  EXPECT_EQ(a.source, TargetSource::simulation);
+  EXPECT_EQ(a.units, Units::System::physical);  // the case's system
+  EXPECT_EQ(a.line, 18);
+  const auto& b = c.targets[1];
+  EXPECT_EQ(b.source, TargetSource::piv);
+  EXPECT_FALSE(b.is_range);
+  EXPECT_EQ(b.expected_value(), 1.5);
+  EXPECT_EQ(b.tolerance, 0.25);
+  EXPECT_EQ(std::get<std::vector<double>>(b.keys.at("window").value), (std::vector<double>{0.02, 0.2}));
+  EXPECT_EQ(b.keys.at("window").line, 25);
+  EXPECT_EQ(std::get<std::string>(b.keys.at("component").value), "x");
+  // A file named by a target is relative to the case file, made absolute.
+  EXPECT_EQ(std::get<std::string>(b.keys.at("reference").value),
+            (std::filesystem::absolute("cases/t") / "ref.csv").lexically_normal().string());
+  EXPECT_EQ(c.targets[2].expect, Expectation::fail);
+  EXPECT_EQ(c.targets[2].label(), "target 3 (t_jam)");
+  EXPECT_TRUE(c.film.enabled);
+  EXPECT_EQ(c.film.width, 400);
+  EXPECT_EQ(c.variant, "full");
+  EXPECT_EQ(c.variants, std::vector<std::string>{"ci"});
+}
+
+TEST(CaseTargets, AVariantOverridesKeysAndSelectsItsTargets) {
+  const Case full = parse_case(with_targets, "cases/t/case.toml");
+  const Case ci = parse_case(with_targets, "cases/t/case.toml", {"ci", false, {}});
+  EXPECT_EQ(ci.variant, "ci");
+  EXPECT_THAT(ci.variant_why, HasSubstr("fewer disks"));
+  EXPECT_EQ(ci.initial.clusters.n, 4);
+  EXPECT_EQ(full.initial.clusters.n, 10);
+  EXPECT_DOUBLE_EQ(ci.run.t_end, 0.2 / ci.units.tau_s());
+  EXPECT_DOUBLE_EQ(ci.initial.clusters.v0, full.initial.clusters.v0);  // untouched keys stay
+  ASSERT_EQ(ci.targets.size(), 2u);  // the third is for the full variant only
+  EXPECT_EQ(ci.targets[1].index, 1);
+  // A variant the case lacks: an error, or the case as written when asked to fall back.
+  EXPECT_THAT(
+      [&] {
+        parse_case(with_targets, "cases/t/case.toml", {"cj", false, {}});
+      },
+      ThrowsMessage<InputError>(HasSubstr("variant 'cj': not defined (did you mean 'ci'?)")));
+  EXPECT_EQ(parse_case(with_targets, "cases/t/case.toml", {"quick", true, {}}).variant, "full");
+}
+
+TEST(CaseTargets, SetOverridesAKeyAndNamesItselfWhenWrong) {
+  const Case c =
+      parse_case(with_targets, "cases/t/case.toml", {"full", false, {"model.A=0.5", "run.t_end=0.3"}});
+  EXPECT_EQ(c.model.params.values().at("A"), 0.5);
+  EXPECT_DOUBLE_EQ(c.run.t_end, 0.3 / c.units.tau_s());
+  EXPECT_THAT(
+      [&] {
+        parse_case(with_targets, "cases/t/case.toml", {"full", false, {"box.width=-1.0"}});
+      },
+      ThrowsMessage<InputError>(HasSubstr("--set 'box.width=-1.0': box.width = -1.0: must be > 0")));
+  EXPECT_THAT(
+      [&] {
+        parse_case(with_targets, "cases/t/case.toml", {"full", false, {"model.A"}});
+      },
+      ThrowsMessage<InputError>(HasSubstr("--set 'model.A': expected KEY=VALUE")));
+}
+
+TEST(CaseTargets, ResolvedTomlKeepsTheVariantsTargetsWithTheirUnits) {
+  const Case ci = parse_case(with_targets, "cases/t/case.toml", {"ci", false, {}});
+  const Case back = parse_case(ci.resolved_toml(), "run/t/case.toml");
+  EXPECT_EQ(back.variant, "ci");
+  EXPECT_EQ(back.variant_why, ci.variant_why);
+  ASSERT_EQ(back.targets.size(), 2u);
+  EXPECT_EQ(back.targets[1].units, Units::System::physical);  // times stay in s although the case is reduced
+  EXPECT_EQ(back.targets[1].tolerance, 0.25);
+  EXPECT_EQ(back.targets[1].keys.at("window").value, ci.targets[1].keys.at("window").value);
+  EXPECT_EQ(back.units.system, Units::System::reduced);
+  EXPECT_DOUBLE_EQ(back.run.t_end, ci.run.t_end);
+  EXPECT_TRUE(back.film.enabled);
+}
+
+TEST(CaseTargets, BadTargetsNameTheFileTheTargetAndTheKey) {
+  const auto target = [](const std::string& body) {
+    return with_targets.substr(0, with_targets.find("[[target]]")) + "[[target]]\n" + body + "\n";
+  };
+  const std::pair<std::string, std::string> bad[] = {
+      {target("expected = 1.0"), "target[1].metric: missing, expected the name of a metric"},
+      {target("metric = \"t_jam\""), "target[1].expected: missing, expected a value or [low, high]"},
+      {target("metric = \"t_jam\"\nexpected = [0.3, 0.1]"), "target[1].expected = an array: low > high"},
+      {target("metric = \"t_jam\"\nexpected = 0.1\ntolerance = -0.01"),
+       "target[1].tolerance = -0.01: must be >= 0"},
+      {target("metric = \"t_jam\"\nexpected = 0.1\nexpect = \"fail\""),
+       "target[1].expect = \"fail\": a known finding needs its reason"},
+      {target("metric = \"t_jam\"\nexpected = 0.1\nsource = \"film\""),
+       "target[1].source = \"film\": expected 'simulation' or 'piv'"},
+      {target("metric = \"t_jam\"\nexpected = 0.1\nwindow = {lo = 1}"),
+       "target[1].window = a table: expected a number, a string or an array of numbers"},
+  };
+  for (const auto& [text, message] : bad) {
+    EXPECT_THAT([&] { parse_case(text, "cases/t/case.toml"); }, ThrowsMessage<InputError>(HasSubstr(message)))
+        << message;
+  }
+  // A PIV target in a case that is not filmed.
+  std::string unfilmed = with_targets;
+  unfilmed.erase(unfilmed.find("[film]"),
+                 std::string("[film]\npx_per_cm = 12.5\nsize = [400, 300]\n").size());
+  EXPECT_THAT(
+      [&] { parse_case(unfilmed, "cases/t/case.toml"); },
+      ThrowsMessage<InputError>(HasSubstr("cases/t/case.toml:18: target 2 (sigma_exponent): source = \"piv\" "
+                                          "needs film, and the case has no [film] table")));
+  // A variant must say why it is a fair test.
+  std::string no_why = with_targets;
+  no_why.replace(no_why.find("why = "), 3, "who");
+  EXPECT_THAT(
+      [&] {
+        parse_case(no_why, "cases/t/case.toml", {"ci", false, {}});
+      },
+      ThrowsMessage<InputError>(HasSubstr("variants.ci.why: missing")));
+}
+
+TEST(CaseTargets, APairsCaseHasNoScene) {
+  const std::string pairs = R"(
+[units]
+system = "physical"
+[pairs]
+count = 15
+speed = [30.0, 80.0]
+seed = 3
+)";
+  const Case c = parse_case(pairs, "cases/pairs/case.toml");
+  EXPECT_TRUE(c.is_pairs());
+  EXPECT_EQ(c.pairs.count, 15);
+  EXPECT_DOUBLE_EQ(c.pairs.speed_hi, 80.0 / 3.0e5);
+  EXPECT_EQ(c.pairs.impact_hi, 1.0);
+  EXPECT_THAT([&] { parse_case(pairs + "[box]\nwidth = 1.0\nheight = 1.0\n", "p.toml"); },
+              ThrowsMessage<InputError>(HasSubstr("a [pairs] case has no scene")));
+  EXPECT_THAT(
+      [&] { parse_case(pairs + "impact_parameter = [0.0, 1.5]\n", "p.toml"); },
+      ThrowsMessage<InputError>(HasSubstr("pairs.impact_parameter = an array: expected b / (2 sigma)")));
 }
 
 }  // namespace

@@ -1,0 +1,8 @@
+# SPDX-License-Identifier: MIT
+# gb::compare: metrics from what a run wrote, targets, scores, scorecards, baselines. Reads files through core,
+# fits through fits; never links the simulator.
+gb_add_module(compare
+  SOURCES run_data.cpp inputs.cpp inputs_velocity.cpp metric.cpp metrics_energy.cpp metrics_velocity.cpp
+          metrics_conservation.cpp score.cpp scorecard.cpp
+  DEPS gb::core gb::fits nlohmann_json::nlohmann_json
+  PRIVATE_DEPS HDF5::HDF5)

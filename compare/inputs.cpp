@@ -1,0 +1,169 @@
+// SPDX-License-Identifier: MIT
+// The energy curve of a run's simulation or PIV, with the time origin at the impact (compare/inputs.hpp).
+// reference_speed() and velocity_samples() live in compare/inputs_velocity.cpp.
+#include "compare/inputs.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstddef>
+#include <optional>
+
+#include "core/error.hpp"
+
+namespace gb::compare {
+
+namespace {
+
+// Fall of a PIV pair's energy below the first pair's that marks the impact when the run has no simulation
+// to time it by (compare/inputs.hpp).
+constexpr double piv_impact_drop = 0.02;
+
+// The simulation's impact: the index of the last observation with no contact before the first with one, or
+// 0 when the first observation already has contacts (then the impact is at t = 0). nullopt when no
+// observation has a contact (or the run recorded none).
+std::optional<std::size_t> sim_impact_row(const SimSeries& obs) {
+  if (obs.contacts.size() != obs.t.size()) return std::nullopt;
+  for (std::size_t i = 0; i < obs.contacts.size(); ++i) {
+    if (obs.contacts[i] > 0.0) return i == 0 ? 0 : i - 1;
+  }
+  return std::nullopt;
+}
+
+// The simulation's impact time, tau, on its own clock (0 when the first observation has contacts).
+std::optional<double> sim_impact_time(const SimSeries& obs) {
+  const auto row = sim_impact_row(obs);
+  if (!row) return std::nullopt;
+  if (*row == 0 && obs.contacts[0] > 0.0) return 0.0;
+  return obs.t[*row];
+}
+
+EnergyCurve simulation_curve(const RunData& run, const core::TargetSpec& target) {
+  if (!run.sim) {
+    throw InputError(
+        fmt::format("{}: source = \"simulation\", but the run has no simulation (no trajectory.h5 in {})",
+                    target.label(), run.dir.string()));
+  }
+  const SimSeries& obs = run.sim->obs;
+  if (obs.t.empty()) {
+    throw InputError(fmt::format(
+        "{}: the simulation recorded no observables (trajectory.h5 /observables is empty)", target.label()));
+  }
+  if (obs.E_T.size() != obs.t.size() || (!obs.E_R.empty() && obs.E_R.size() != obs.t.size())) {
+    throw InputError(fmt::format("{}: the simulation's observables have {} times but {} E_T and {} E_R rows",
+                                 target.label(), obs.t.size(), obs.E_T.size(), obs.E_R.size()));
+  }
+  const auto row = sim_impact_row(obs);
+  if (!row) {
+    throw InputError(fmt::format(
+        "{}: no observation of the simulation has a contact ({} contact rows for {} times): no impact to "
+        "time the energy from",
+        target.label(), obs.contacts.size(), obs.t.size()));
+  }
+  const auto e_r = [&](std::size_t i) { return obs.E_R.empty() ? 0.0 : obs.E_R[i]; };
+  EnergyCurve c;
+  const double t_impact = (*row == 0 && obs.contacts[0] > 0.0) ? 0.0 : obs.t[*row];
+  c.E0 = obs.E_T[*row] + e_r(*row);
+  if (!(c.E0 > 0.0) || !std::isfinite(c.E0)) {
+    throw InputError(
+        fmt::format("{}: the simulation's energy at the impact (t = {} tau) is E0 = {}: expected > 0",
+                    target.label(), t_impact, c.E0));
+  }
+  c.t_impact = to_target_time(run, target, t_impact);
+  c.t.reserve(obs.t.size());
+  c.E_T.reserve(obs.t.size());
+  c.E_R.reserve(obs.t.size());
+  for (std::size_t i = 0; i < obs.t.size(); ++i) {
+    c.t.push_back(to_target_time(run, target, obs.t[i] - t_impact));
+    c.E_T.push_back(obs.E_T[i] / c.E0);
+    c.E_R.push_back(e_r(i) / c.E0);
+  }
+  return c;
+}
+
+EnergyCurve piv_curve(const RunData& run, const core::TargetSpec& target) {
+  if (!run.piv) {
+    throw InputError(fmt::format(
+        "{}: source = \"piv\", but the run has no PIV (no piv.h5 in {}; a case films its run with [film])",
+        target.label(), run.dir.string()));
+  }
+  const PivData& piv = *run.piv;
+  if (piv.t.empty() || piv.energy.size() != piv.t.size()) {
+    throw InputError(
+        fmt::format("{}: the PIV has {} frame pairs and {} energies: expected as many, at least one",
+                    target.label(), piv.t.size(), piv.energy.size()));
+  }
+  const double tau_s = run.resolved.units.tau_s();
+  // The impact on the PIV's clock (s): the simulation's, when the run has one with a contact (the film is
+  // rendered from the simulation's frames, on its clock), else the first pair 2 % below the first.
+  std::optional<double> t_impact;
+  if (run.sim) {
+    if (const auto t_sim = sim_impact_time(run.sim->obs)) t_impact = *t_sim * tau_s;
+  }
+  if (!t_impact) {
+    for (std::size_t j = 0; j < piv.t.size(); ++j) {
+      if (piv.energy[j] < (1.0 - piv_impact_drop) * piv.energy.front()) {
+        t_impact = piv.t[j];
+        break;
+      }
+    }
+  }
+  if (!t_impact) {
+    throw InputError(
+        fmt::format("{}: the PIV energy never falls {:g} % below the first pair's ({} m_disk cm^2/s^2) and "
+                    "the run has no "
+                    "simulation with a contact: no impact to time the energy from",
+                    target.label(), 100.0 * piv_impact_drop, piv.energy.front()));
+  }
+  // E0: the mean of the pairs that end (midpoint + half the frame interval) at or before the impact.
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (std::size_t j = 0; j < piv.t.size(); ++j) {
+    if (piv.t[j] + 0.5 * piv.frame_interval <= *t_impact) {
+      sum += piv.energy[j];
+      ++count;
+    }
+  }
+  EnergyCurve c;
+  c.E0 = count > 0 ? sum / static_cast<double>(count) : piv.energy.front();
+  if (!(c.E0 > 0.0) || !std::isfinite(c.E0)) {
+    throw InputError(
+        fmt::format("{}: the PIV energy before the impact is E0 = {} m_disk cm^2/s^2: expected > 0",
+                    target.label(), c.E0));
+  }
+  const bool reduced = target.units == core::Units::System::reduced;
+  const auto to_target = [&](double seconds) { return reduced ? seconds / tau_s : seconds; };
+  c.t_impact = to_target(*t_impact);
+  c.t.reserve(piv.t.size());
+  c.E_T.reserve(piv.t.size());
+  for (std::size_t j = 0; j < piv.t.size(); ++j) {
+    c.t.push_back(to_target(piv.t[j] - *t_impact));
+    c.E_T.push_back(piv.energy[j] / c.E0);
+  }
+  return c;
+}
+
+}  // namespace
+
+EnergyCurve energy_curve(const RunData& run, const core::TargetSpec& target) {
+  return target.source == core::TargetSource::piv ? piv_curve(run, target) : simulation_curve(run, target);
+}
+
+fits::Series sigma_series(const EnergyCurve& curve) {
+  fits::Series s;
+  for (std::size_t i = 0; i < curve.t.size(); ++i) {
+    const double sigma = 1.0 - curve.E_T[i];  // Sigma = 1 - E_T/E0, paper Sec. IV D
+    if (curve.t[i] > 0.0 && sigma > 0.0) {
+      s.t.push_back(curve.t[i]);
+      s.y.push_back(sigma);
+    }
+  }
+  return s;
+}
+
+double to_target_time(const RunData& run, const core::TargetSpec& target, double reduced_time) {
+  return target.units == core::Units::System::physical ? reduced_time * run.resolved.units.tau_s()
+                                                       : reduced_time;
+}
+
+}  // namespace gb::compare

@@ -1,0 +1,160 @@
+// SPDX-License-Identifier: MIT
+#include "compare/metric.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <set>
+
+#include "core/error.hpp"
+#include "core/strings.hpp"
+
+namespace gb::compare {
+
+namespace {
+
+// The keys every target has (core/target.hpp); a metric's own keys come on top.
+constexpr std::string_view common_keys[] = {"metric", "source", "expected", "tolerance", "baseline_tolerance",
+                                            "expect", "reason", "units",    "variants"};
+
+std::vector<MetricInfo> gather() {
+  std::vector<MetricInfo> all;
+  for (auto family : {energy_metrics, velocity_metrics, conservation_metrics}) {
+    for (auto& m : family())
+      all.push_back(std::move(m));
+  }
+  std::set<std::string> names;
+  for (const auto& m : all)
+    GB_ASSERT(names.insert(m.name).second, "metric '{}' registered twice", m.name);
+  return all;
+}
+
+std::string where(const core::TargetSpec& t, const std::string& file, int line) {
+  return line > 0 ? fmt::format("{}:{}: {}", file, line, t.label()) : fmt::format("{}: {}", file, t.label());
+}
+
+}  // namespace
+
+std::optional<double> MetricArgs::number(const std::string& key) const {
+  const auto it = numbers_.find(key);
+  if (it == numbers_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::optional<fits::Window> MetricArgs::range(const std::string& key) const {
+  const auto it = ranges_.find(key);
+  if (it == ranges_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::string MetricArgs::text(const std::string& key) const {
+  const auto it = texts_.find(key);
+  GB_ASSERT(it != texts_.end(), "text key '{}' not declared by the metric", key);
+  return it->second;
+}
+
+const std::vector<MetricInfo>& all_metrics() {
+  static const std::vector<MetricInfo> metrics = gather();
+  return metrics;
+}
+
+const MetricInfo& metric_of(const core::TargetSpec& target, const std::string& case_file) {
+  const auto& all = all_metrics();
+  const auto it =
+      std::find_if(all.begin(), all.end(), [&](const MetricInfo& m) { return m.name == target.metric; });
+  if (it == all.end()) {
+    std::vector<std::string_view> names;
+    for (const auto& m : all)
+      names.emplace_back(m.name);
+    throw InputError(fmt::format("{}: metric = \"{}\": unknown metric{}; known metrics (docs/compare.md): {}",
+                                 where(target, case_file, target.line), target.metric,
+                                 core::did_you_mean(target.metric, names), core::quoted_list(names)));
+  }
+  return *it;
+}
+
+MetricArgs check_target(const core::TargetSpec& target, const std::string& case_file) {
+  const MetricInfo& m = metric_of(target, case_file);
+  if (std::find(m.sources.begin(), m.sources.end(), target.source) == m.sources.end()) {
+    std::vector<std::string_view> names;
+    for (const auto s : m.sources)
+      names.push_back(core::to_string(s));
+    throw InputError(fmt::format("{}: source = \"{}\": this metric reads {}",
+                                 where(target, case_file, target.line), core::to_string(target.source),
+                                 core::quoted_list(names)));
+  }
+  std::map<std::string, double> numbers;
+  std::map<std::string, fits::Window> ranges;
+  std::map<std::string, std::string> texts;
+  for (const auto& [key, tk] : target.keys) {
+    const auto spec =
+        std::find_if(m.keys.begin(), m.keys.end(), [&key = key](const KeySpec& k) { return k.name == key; });
+    if (spec == m.keys.end()) {
+      std::vector<std::string_view> known(std::begin(common_keys), std::end(common_keys));
+      for (const auto& k : m.keys)
+        known.emplace_back(k.name);
+      throw InputError(fmt::format("{}: {}: unknown key{}; known keys of a {} target: {}",
+                                   where(target, case_file, tk.line), key, core::did_you_mean(key, known),
+                                   m.name, core::quoted_list(known)));
+    }
+    const auto bad = [&](std::string_view what) {
+      return InputError(
+          fmt::format("{}: {}: {} ({})", where(target, case_file, tk.line), key, what, spec->doc));
+    };
+    switch (spec->kind) {
+      case KeyKind::number: {
+        const auto* v = std::get_if<double>(&tk.value);
+        if (v == nullptr) throw bad("expected a number");
+        if (!std::isfinite(*v)) throw bad("must be finite");
+        numbers[key] = *v;
+        break;
+      }
+      case KeyKind::range: {
+        const auto* v = std::get_if<std::vector<double>>(&tk.value);
+        if (v == nullptr || v->size() != 2) throw bad("expected [low, high]");
+        if (!std::isfinite((*v)[0]) || !std::isfinite((*v)[1])) throw bad("both ends must be finite");
+        if ((*v)[0] > (*v)[1]) throw bad(fmt::format("low {} > high {}", (*v)[0], (*v)[1]));
+        ranges[key] = fits::Window{(*v)[0], (*v)[1]};
+        break;
+      }
+      case KeyKind::text: {
+        const auto* v = std::get_if<std::string>(&tk.value);
+        if (v == nullptr) throw bad("expected a string");
+        if (!spec->choices.empty() &&
+            std::find(spec->choices.begin(), spec->choices.end(), *v) == spec->choices.end()) {
+          std::vector<std::string_view> names(spec->choices.begin(), spec->choices.end());
+          throw bad(fmt::format("\"{}\": expected {}", *v, core::quoted_list(names)));
+        }
+        texts[key] = *v;
+        break;
+      }
+    }
+  }
+  for (const auto& spec : m.keys) {
+    const bool given = target.keys.contains(spec.name);
+    if (spec.required && !given) {
+      throw InputError(fmt::format("{}: {}: missing, expected {}", where(target, case_file, target.line),
+                                   spec.name, spec.doc));
+    }
+    if (given) continue;
+    if (spec.kind == KeyKind::number && spec.default_number) numbers[spec.name] = *spec.default_number;
+    if (spec.kind == KeyKind::text)
+      texts[spec.name] = spec.choices.empty() ? std::string() : spec.choices.front();
+  }
+  return MetricArgs(target, std::move(numbers), std::move(ranges), std::move(texts));
+}
+
+void check_targets(const core::Case& c) {
+  for (const auto& t : c.targets) {
+    const auto& m = metric_of(t, c.file.string());
+    if (c.is_pairs() ? !m.reads_pairs : !m.reads_scene) {
+      throw InputError(fmt::format("{}: {}", where(t, c.file.string(), t.line),
+                                   c.is_pairs()
+                                       ? "this metric reads a scene's run, and a [pairs] case has none"
+                                       : "this metric reads the collisions of a [pairs] case"));
+    }
+    check_target(t, c.file.string());
+  }
+}
+
+}  // namespace gb::compare

@@ -1,0 +1,108 @@
+// SPDX-License-Identifier: MIT
+// Metrics: what a target measures. A metric is a name, its own keys (a schema checked when the case is read),
+// the sources it can read, and a function of the run's data that returns a value with an honest uncertainty.
+// The registry is one list (all_metrics(), compare/metric.cpp) gathered from the families below; every metric
+// is documented in docs/compare.md (definition, the window or time it reads, where its uncertainty comes
+// from).
+#pragma once
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "compare/run_data.hpp"
+#include "core/target.hpp"
+#include "fits/series.hpp"
+
+namespace gb::compare {
+
+inline constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+// What a metric returns. The value and its uncertainty are in the target's units (core::TargetSpec::units:
+// s or tau for times; most metrics are dimensionless).
+struct MetricValue {
+  double value = nan;
+  double uncertainty = nan;  // 1 sigma, > 0: never 0 by omission (a floor is stated when nothing else is)
+  std::string uncertainty_method;  // in words, for the scorecard
+  // What the metric read and found besides the value (the window it used, t_jam, points, ...), for the
+  // scorecard and the report.
+  std::map<std::string, double> details;
+};
+
+// The type of one of a metric's own keys.
+enum class KeyKind {
+  number,  // a finite number
+  range,   // [low, high], low <= high
+  text,    // one of `choices`
+};
+
+struct KeySpec {
+  std::string name;
+  KeyKind kind = KeyKind::number;
+  std::string doc;                   // one line: meaning and unit ("time since impact", ...)
+  std::vector<std::string> choices;  // text keys: the allowed values (first = default when optional)
+  bool required = false;
+  std::optional<double> default_number;  // number keys
+};
+
+// A target's own keys after checking, with typed access. Every accessor names the key in its error.
+class MetricArgs {
+ public:
+  MetricArgs() = default;
+  MetricArgs(const core::TargetSpec& target, std::map<std::string, double> numbers,
+             std::map<std::string, fits::Window> ranges, std::map<std::string, std::string> texts)
+      : target_(&target),
+        numbers_(std::move(numbers)),
+        ranges_(std::move(ranges)),
+        texts_(std::move(texts)) {}
+
+  // A number key: the value written, or the key's default; nullopt when neither.
+  std::optional<double> number(const std::string& key) const;
+  std::optional<fits::Window> range(const std::string& key) const;
+  std::string text(const std::string& key) const;  // the value written, or the first choice
+
+  const core::TargetSpec& target() const { return *target_; }
+  core::TargetSource source() const { return target_->source; }
+  core::Units::System units() const { return target_->units; }
+
+ private:
+  const core::TargetSpec* target_ = nullptr;
+  std::map<std::string, double> numbers_;
+  std::map<std::string, fits::Window> ranges_;
+  std::map<std::string, std::string> texts_;
+};
+
+struct MetricInfo {
+  std::string name;                         // the `metric` value in a case file
+  std::string summary;                      // one line, for --help and the report
+  std::vector<core::TargetSource> sources;  // which measurements it can read
+  bool reads_scene = true;                  // scores the run of a scene (clusters or a CSV)
+  bool reads_pairs = false;                 // scores the collisions of a [pairs] case
+  bool value_is_time = false;               // the value is a time (s or tau, as the target's units)
+  std::vector<KeySpec> keys;
+  std::function<MetricValue(const RunData&, const MetricArgs&)> evaluate;
+};
+
+// The families, one file each: compare/metrics_<family>.cpp.
+std::vector<MetricInfo> energy_metrics();        // sigma_exponent, sigma_prefactor_ratio, t_jam, ...
+std::vector<MetricInfo> velocity_metrics();      // tail_alpha, tail_kurtosis, tail_aic_..., ks_velocity
+std::vector<MetricInfo> conservation_metrics();  // momentum_drift, angular_momentum_drift, piv_energy_ratio,
+                                                 // pair_energy_ratio, pair_head_on_eps_n
+
+// Every metric, by name.
+const std::vector<MetricInfo>& all_metrics();
+
+// The metric of `target`, its keys checked against the metric's schema (unknown key -> the nearest known one;
+// wrong type; a source the metric cannot read). Throws InputError "file:line: target N (metric): key: ...".
+const MetricInfo& metric_of(const core::TargetSpec& target, const std::string& case_file);
+MetricArgs check_target(const core::TargetSpec& target, const std::string& case_file);
+
+// Checks every target of a case (at load, before anything runs).
+void check_targets(const core::Case& c);
+
+}  // namespace gb::compare

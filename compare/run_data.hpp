@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: MIT
+// What a run wrote, loaded into memory: the inputs of every metric. load_run() reads a run folder
+// (case.toml or the case echoed in trajectory.h5, trajectory.h5, piv.h5, pairs.csv: docs/formats.md); tests
+// fill the structs in code. compare/ reads files only; it never runs the simulator.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "core/case.hpp"
+
+namespace gb::compare {
+
+// trajectory.h5 /observables, reduced units (tau, m sigma^2/tau^2, m sigma/tau, m sigma^2/tau), one row per
+// observation, sorted by time.
+struct SimSeries {
+  std::vector<double> t, E_T, E_R, momentum_x, momentum_y, angular_momentum, contacts;
+};
+
+// One frame of trajectory.h5, disks in input order, reduced units.
+struct SimFrame {
+  double t = 0.0;
+  std::vector<double> x, y, vx, vy, omega;
+};
+
+struct SimData {
+  SimSeries obs;
+  std::vector<SimFrame> frames;  // may be empty (no frames recorded)
+  std::vector<double> radius;    // sigma, per disk
+  double box_width = 0.0, box_height = 0.0;
+  bool walls = true;
+  double dt = 0.0;  // tau
+};
+
+// One PIV frame pair of piv.h5: every window with mass and a valid vector. Physical units of the camera.
+struct PivField {
+  double t = 0.0;                  // s, the midpoint of the pair
+  std::vector<double> u, v, mass;  // cm/s (x right, y up), white pixels of the window
+};
+
+struct PivData {
+  std::vector<double> t;         // s, midpoints of the frame pairs
+  std::vector<double> energy;    // E_T, m_disk cm^2/s^2 (piv.h5 /series/energy)
+  double frame_interval = 0.0;   // s
+  std::vector<PivField> fields;  // one per pair, same order as t
+};
+
+// One isolated two-disk collision of a [pairs] case (pairs.csv), reduced units; momenta and angular momentum
+// (about the pair's centre of mass, spin included) before and after the contact.
+struct PairRecord {
+  bool head_on = false;       // b = 0: one of the head-on calibration collisions
+  double speed = 0.0;         // relative speed, sigma/tau
+  double impact = 0.0;        // b / (2 sigma)
+  double energy_ratio = 0.0;  // (E_T + E_R) after / before
+  double eps_n = 0.0;
+  double px_before = 0.0, py_before = 0.0, px_after = 0.0, py_after = 0.0;
+  double L_before = 0.0, L_after = 0.0;
+};
+
+struct RunData {
+  core::Case resolved;  // the case as run (reduced units, variant applied, its targets)
+  std::filesystem::path dir;
+  std::optional<SimData> sim;
+  std::optional<PivData> piv;
+  std::vector<PairRecord> pairs;  // [pairs] cases only
+};
+
+// Reads a run folder. The case is `case_file` when given (its variant `variant`), else DIR/case.toml, else
+// the case echoed in DIR/trajectory.h5. Throws InputError naming the folder and what is missing (no
+// trajectory.h5 nor pairs.csv: "not a run folder").
+RunData load_run(const std::filesystem::path& dir, const std::optional<std::filesystem::path>& case_file = {},
+                 const core::CaseOptions& case_options = {});
+
+}  // namespace gb::compare

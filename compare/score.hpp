@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: MIT
+// A target's score: the metric's value against the expected value or range, and its status.
+//
+//   value:  pass = |value - expected| <= tolerance;          z = (value - expected) / sqrt(tol^2 + u^2)
+//   range:  pass = lo - tolerance <= value <= hi + tolerance; z = 0 inside [lo, hi], else the distance to the
+//           nearer end over the same denominator
+//   status: pass | fail (expected to pass) ; known_finding (expect = "fail", and fails) | unexpected_pass
+//           (expect = "fail", and passes: the finding must be revisited)
+// A metric that cannot be evaluated on the run (its data are missing or degenerate) scores `error`, which the
+// gate treats as a failure.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "compare/metric.hpp"
+#include "core/target.hpp"
+
+namespace gb::compare {
+
+enum class Status { pass, fail, known_finding, unexpected_pass, error };
+
+std::string_view to_string(Status);
+Status parse_status(std::string_view);  // throws InputError on an unknown name
+
+// True for the statuses that fail the gate: fail, unexpected_pass, error.
+bool fails_gate(Status);
+
+struct Score {
+  MetricValue measured;
+  bool pass = false;
+  double z = nan;
+  Status status = Status::error;
+  std::string error;  // with Status::error: why the metric could not be evaluated
+};
+
+// The score of a measured value against its target.
+Score score(const core::TargetSpec& target, const MetricValue& measured);
+
+// Evaluates the target's metric on the run and scores it; an InputError or NumericalError from the metric
+// becomes Status::error with its message.
+Score evaluate(const core::TargetSpec& target, const RunData& run);
+
+}  // namespace gb::compare

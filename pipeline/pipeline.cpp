@@ -1,0 +1,104 @@
+// SPDX-License-Identifier: MIT
+#include "pipeline/pipeline.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+
+#include "compare/metric.hpp"
+#include "compare/run_data.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "piv/piv_run.hpp"
+#include "piv/render.hpp"
+#include "sim/pairs.hpp"
+#include "sim/run.hpp"
+
+namespace gb::pipeline {
+
+namespace {
+
+using clock = std::chrono::steady_clock;
+
+double seconds_since(clock::time_point t0) {
+  return std::chrono::duration<double>(clock::now() - t0).count();
+}
+
+}  // namespace
+
+PipelineResult run_pipeline(const core::Case& c, const std::filesystem::path& out_dir,
+                            const PipelineControl& control) {
+  compare::check_targets(c);  // bad targets are bad input: found before anything runs
+  const auto log = [&control](const std::string& line) {
+    if (control.log) control.log(line);
+  };
+  std::filesystem::create_directories(out_dir);
+  core::Case run_case = c;
+  if (control.threads > 0) run_case.run.threads = control.threads;
+  core::write_text_atomically(out_dir / "case.toml", run_case.resolved_toml());
+
+  PipelineResult result;
+  std::map<std::string, double> stage_s;
+  const auto start = clock::now();
+  auto t = clock::now();
+  if (run_case.is_pairs()) {
+    const auto r = sim::run_pairs(run_case, out_dir);
+    log(fmt::format("pairs: {} random and {} head-on collisions, {:.2f} s -> {}", r.random, r.head_on,
+                    r.seconds, r.file.string()));
+  } else {
+    sim::RunControl rc;
+    rc.stop = control.stop;
+    const auto r = sim::run_case(run_case, out_dir, rc);
+    result.interrupted = r.interrupted;
+    log(fmt::format("run: {} disks, {} steps, {:.2f} s, {:.3g} particle-steps/s", r.n, r.steps, r.seconds,
+                    r.particle_steps_per_s));
+  }
+  stage_s["run"] = seconds_since(t);
+
+  if (run_case.film.enabled && !result.interrupted) {
+    t = clock::now();
+    piv::RenderOptions ro;
+    ro.camera.px_per_cm = run_case.film.px_per_cm;
+    ro.camera.width = run_case.film.width;
+    ro.camera.height = run_case.film.height;
+    const auto frames = out_dir / "frames.h5";
+    const auto rs = piv::render_trajectory(out_dir / "trajectory.h5", frames, ro);
+    stage_s["render"] = seconds_since(t);
+    log(fmt::format("render: {} frames at {:.6g} frames/s -> {}", rs.frames, rs.fps, frames.string()));
+    t = clock::now();
+    piv::PivRunOptions po;
+    const auto ps = piv::run_piv(frames, out_dir / "piv.h5", po);
+    stage_s["piv"] = seconds_since(t);
+    log(fmt::format("piv: {} pairs, window {} px, valid {:.1f} % -> {}", ps.pairs, ps.window,
+                    100.0 * ps.valid_fraction, (out_dir / "piv.h5").string()));
+  }
+
+  t = clock::now();
+  if (result.interrupted) {
+    // An interrupted run is not scored: its curves are cut short and every number would mislead.
+    result.score.name = run_case.name;
+    result.score.variant = run_case.variant;
+    result.score.run_dir = out_dir.string();
+  } else {
+    const auto run = compare::load_run(out_dir, std::nullopt);
+    result.score = compare::score_run(run);
+  }
+  stage_s["score"] = seconds_since(t);
+  result.score.case_file = c.file.string();
+  result.score.threads = run_case.run.threads;
+  result.score.stage_s = stage_s;
+  result.score.wall_time_s = seconds_since(start);
+  return result;
+}
+
+compare::CaseScore score_folder(const std::filesystem::path& run_dir,
+                                const std::optional<std::filesystem::path>& case_file,
+                                const core::CaseOptions& options) {
+  const auto run = compare::load_run(run_dir, case_file, options);
+  compare::check_targets(run.resolved);
+  auto score = compare::score_run(run);
+  if (case_file) score.case_file = case_file->string();
+  return score;
+}
+
+}  // namespace gb::pipeline

@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: MIT
+// One case through the chain its file asks for, into one run folder, then scored:
+//   case.toml  the resolved case (variant applied), the folder's record of what ran
+//   run        [pairs]: sim::run_pairs -> pairs.csv; otherwise sim::run_case -> trajectory.h5,
+//   observables.csv film       with [film]: render the trajectory as the camera would -> frames.h5, then PIV
+//   -> piv.h5 score      compare::load_run + score_run -> scorecard.json (this case only)
+// This is the layer above sim, piv and compare (they know nothing of each other); app/ and the suite use it.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "compare/scorecard.hpp"
+#include "core/case.hpp"
+
+namespace gb::pipeline {
+
+struct PipelineControl {
+  int threads = 0;                          // 0: the case's run.threads
+  const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT): the run ends early, keeping what is done
+  std::function<void(const std::string&)> log;  // one line per stage
+};
+
+struct PipelineResult {
+  compare::CaseScore score;
+  bool interrupted = false;
+};
+
+// Runs and scores `c` into `out_dir` (created). Throws InputError / IoError / NumericalError from the stages.
+PipelineResult run_pipeline(const core::Case& c, const std::filesystem::path& out_dir,
+                            const PipelineControl& control = {});
+
+// Scores an existing run folder (no simulation), as `granbench score` does.
+compare::CaseScore score_folder(const std::filesystem::path& run_dir,
+                                const std::optional<std::filesystem::path>& case_file,
+                                const core::CaseOptions& options = {});
+
+}  // namespace gb::pipeline

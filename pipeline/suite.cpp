@@ -1,0 +1,237 @@
+// SPDX-License-Identifier: MIT
+#include "pipeline/suite.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <thread>
+
+#include "compare/metric.hpp"
+#include "core/error.hpp"
+
+extern char** environ;
+
+namespace gb::pipeline {
+
+namespace {
+
+using clock = std::chrono::steady_clock;
+
+struct Job {
+  std::size_t index = 0;  // into the case list
+  pid_t pid = -1;
+  clock::time_point started;
+};
+
+pid_t spawn(const std::vector<std::string>& argv, const std::filesystem::path& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  std::vector<char*> args;
+  for (const auto& a : argv)
+    args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw IoError(fmt::format("{}: cannot start: {}", argv[0], std::strerror(rc)));
+  return pid;
+}
+
+// The last lines of a case's log, for the message of a case that failed.
+std::string log_tail(const std::filesystem::path& log) {
+  std::ifstream in(log);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) {
+    const auto cr = line.rfind('\r');  // progress lines overwrite themselves
+    if (cr != std::string::npos) line = line.substr(cr + 1);
+    if (!line.empty()) lines.push_back(line);
+  }
+  std::string out;
+  for (std::size_t i = lines.size() > 3 ? lines.size() - 3 : 0; i < lines.size(); ++i)
+    out += (out.empty() ? "" : " | ") + lines[i];
+  return out;
+}
+
+std::string summary(const compare::CaseScore& c) {
+  std::map<compare::Status, int> n;
+  for (const auto& t : c.targets)
+    ++n[t.score.status];
+  std::string s;
+  for (const auto& [status, count] : n)
+    s += fmt::format("{}{} {}", s.empty() ? "" : ", ", count, compare::to_string(status));
+  return s.empty() ? "no targets" : s;
+}
+
+}  // namespace
+
+std::vector<std::filesystem::path> find_cases(const std::vector<std::filesystem::path>& inputs) {
+  std::vector<std::filesystem::path> out;
+  for (const auto& p : inputs) {
+    if (std::filesystem::is_regular_file(p)) {
+      out.push_back(p);
+    } else if (std::filesystem::is_directory(p)) {
+      std::vector<std::filesystem::path> found;
+      for (const auto& e : std::filesystem::recursive_directory_iterator(p)) {
+        if (e.is_regular_file() && e.path().filename() == "case.toml") found.push_back(e.path());
+      }
+      if (found.empty())
+        throw InputError(fmt::format("{}: no case.toml in this folder or below", p.string()));
+      std::sort(found.begin(), found.end());
+      out.insert(out.end(), found.begin(), found.end());
+    } else {
+      throw InputError(fmt::format("{}: no such case file or folder", p.string()));
+    }
+  }
+  if (out.empty()) throw InputError("no cases given");
+  return out;
+}
+
+std::vector<core::Case> load_suite_cases(const std::vector<std::filesystem::path>& files,
+                                         const std::string& variant, const std::vector<std::string>& set) {
+  std::vector<core::Case> cases;
+  std::set<std::string> names;
+  for (const auto& f : files) {
+    core::CaseOptions o;
+    o.variant = variant;
+    o.fallback_to_full = true;
+    o.set = set;
+    auto c = core::load_case(f, o);
+    compare::check_targets(c);
+    if (!names.insert(c.name).second) {
+      throw InputError(
+          fmt::format("{}: case name '{}' is used by another case of the suite; names must differ "
+                      "(each case writes DIR/<name>)",
+                      f.string(), c.name));
+    }
+    cases.push_back(std::move(c));
+  }
+  return cases;
+}
+
+SuiteResult run_suite(const SuiteOptions& o) {
+  const auto cases = load_suite_cases(o.cases, o.variant, o.set);
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int jobs = std::clamp(o.jobs > 0 ? o.jobs : cores, 1, static_cast<int>(cases.size()));
+  const int threads = o.threads > 0 ? o.threads : std::max(1, cores / jobs);  // jobs x threads <= cores
+  std::filesystem::create_directories(o.out);
+  const auto say = [&o](const std::string& line) {
+    if (o.progress) o.progress(line);
+  };
+
+  SuiteResult result;
+  result.card.provenance.jobs = jobs;
+  std::vector<std::optional<compare::CaseScore>> scores(cases.size());
+  std::vector<Job> running;
+  std::size_t next = 0, done = 0;
+  double finished_seconds = 0.0;
+  const auto start = clock::now();
+  bool stopping = false;
+
+  const auto status_line = [&](const std::string& event) {
+    const std::size_t queued = cases.size() - next;
+    std::string eta = "";
+    if (done > 0) {
+      const double per_case = finished_seconds / static_cast<double>(done);
+      const double left = per_case * static_cast<double>(queued + running.size()) / jobs;
+      eta = fmt::format(", ETA {:.0f} s", left);
+    }
+    say(fmt::format("[{}/{} done, {} running, {} queued{}] {}", done, cases.size(), running.size(), queued,
+                    eta, event));
+  };
+
+  while (done < cases.size()) {
+    if (o.stop != nullptr && o.stop->load() && !stopping) {
+      stopping = true;
+      for (const auto& j : running)
+        ::kill(j.pid, SIGINT);
+    }
+    while (!stopping && static_cast<int>(running.size()) < jobs && next < cases.size()) {
+      const auto& c = cases[next];
+      const auto dir = o.out / c.name;
+      std::filesystem::create_directories(dir);
+      std::filesystem::remove(dir / "scorecard.json");
+      std::vector<std::string> argv = {
+          o.executable.string(), "pipeline", o.cases[next].string(), "--out",     dir.string(),
+          "--variant",           o.variant,  "--fallback-to-full",   "--threads", std::to_string(threads)};
+      for (const auto& s : o.set) {
+        argv.push_back("--set");
+        argv.push_back(s);
+      }
+      running.push_back({next, spawn(argv, dir / "log.txt"), clock::now()});
+      ++next;
+      status_line(
+          fmt::format("{} ({}): started, {} thread{}", c.name, c.variant, threads, threads > 1 ? "s" : ""));
+    }
+    if (stopping && next < cases.size()) {
+      done += cases.size() - next;  // queued cases are dropped
+      next = cases.size();
+    }
+    if (running.empty()) break;
+    // Polled, so that an interrupt is seen while the cases run (a blocking waitpid is restarted after the
+    // handler has run).
+    int raw = 0;
+    const pid_t pid = ::waitpid(-1, &raw, WNOHANG);
+    if (pid == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      continue;
+    }
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      throw IoError(fmt::format("waiting for a case: {}", std::strerror(errno)));
+    }
+    const auto it =
+        std::find_if(running.begin(), running.end(), [pid](const Job& j) { return j.pid == pid; });
+    if (it == running.end()) continue;
+    const Job job = *it;
+    running.erase(it);
+    ++done;
+    const auto& c = cases[job.index];
+    const auto dir = o.out / c.name;
+    const double seconds = std::chrono::duration<double>(clock::now() - job.started).count();
+    finished_seconds += seconds;
+    const int code = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+    compare::CaseScore score;
+    if ((code == 0 || code == 1) && std::filesystem::exists(dir / "scorecard.json")) {
+      auto card = compare::read_scorecard(dir / "scorecard.json");
+      if (card.cases.size() == 1) score = std::move(card.cases.front());
+    }
+    if (score.name.empty()) {
+      score.name = c.name;
+      score.variant = c.variant;
+      score.run_dir = dir.string();
+      score.case_file = o.cases[job.index].string();
+      if (code == 130) {
+        score.interrupted = true;
+      } else {
+        score.error = fmt::format("exit status {}: {} (log: {})", code, log_tail(dir / "log.txt"),
+                                  (dir / "log.txt").string());
+      }
+    }
+    score.wall_time_s = seconds;
+    status_line(fmt::format("{} ({}): {:.1f} s, {}{}", c.name, score.variant, seconds, summary(score),
+                            score.error.empty() ? "" : " — " + score.error));
+    scores[job.index] = std::move(score);
+  }
+  for (auto& s : scores)
+    if (s) result.card.cases.push_back(std::move(*s));
+  result.interrupted = stopping;
+  result.card.provenance.wall_time_s = std::chrono::duration<double>(clock::now() - start).count();
+  return result;
+}
+
+}  // namespace gb::pipeline

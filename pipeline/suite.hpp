@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: MIT
+// A suite: many cases, each through its pipeline in its own process (`granbench pipeline`, so that cases run
+// in parallel over the cores and a crash or a full disk in one case cannot take another with it), gathered
+// into one scorecard.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "compare/scorecard.hpp"
+#include "core/case.hpp"
+
+namespace gb::pipeline {
+
+// CASES as the user gives them: case files, or folders searched (recursively, sorted) for case.toml.
+// Throws InputError for a path that is neither, or for a folder with no case.toml.
+std::vector<std::filesystem::path> find_cases(const std::vector<std::filesystem::path>& inputs);
+
+struct SuiteOptions {
+  std::vector<std::filesystem::path> cases;  // from find_cases
+  std::filesystem::path out;                 // DIR/<case name>/... and DIR/scorecard.json
+  int jobs = 0;                              // cases at once; 0: one per core (at most one per case)
+  int threads = 0;                           // threads per case; 0: cores / jobs (no oversubscription)
+  std::string variant = "ci";                // cases without it run as written ("full")
+  std::vector<std::string> set;              // --set overrides for every case
+  std::filesystem::path executable;          // the granbench command that runs one case (`pipeline`)
+  const std::atomic<bool>* stop =
+      nullptr;  // set (SIGINT): running cases are interrupted, queued ones dropped
+  std::function<void(const std::string&)> progress;  // one line per event (case started, done)
+};
+
+struct SuiteResult {
+  compare::Scorecard card;
+  bool interrupted = false;
+};
+
+// Loads and checks every case first (bad input is found before anything runs), then runs them. Writes
+// DIR/scorecard.json (atomically) at the end, and also when interrupted (the cases done so far).
+SuiteResult run_suite(const SuiteOptions& options);
+
+// Cases loaded as the suite loads them (variant with fallback to "full", overrides), targets checked.
+std::vector<core::Case> load_suite_cases(const std::vector<std::filesystem::path>& files,
+                                         const std::string& variant, const std::vector<std::string>& set);
+
+}  // namespace gb::pipeline

@@ -1,0 +1,156 @@
+// SPDX-License-Identifier: MIT
+#include "report/report.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "compare/run_data.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "report/figures.hpp"
+
+namespace gb::report {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool is_run_folder(const fs::path& d) {
+  return fs::is_regular_file(d / "trajectory.h5") || fs::is_regular_file(d / "pairs.csv");
+}
+
+// A folder name for the case: its name with anything but [A-Za-z0-9._-] replaced, unique in the report.
+std::string case_folder(const compare::CaseScore& c, std::set<std::string>& used) {
+  std::string s;
+  for (const char ch : c.name) {
+    const bool ok = std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '_' || ch == '-';
+    s.push_back(ok ? ch : '-');
+  }
+  if (s.empty() || s == "suite") s = "case-" + s;
+  std::string name = s;
+  for (int k = 2; used.count(name); ++k)
+    name = fmt::format("{}-{}", s, k);
+  used.insert(name);
+  return name;
+}
+
+// read_scorecard keeps no jobs and wall time of the provenance (a baseline has no use for them): read them
+// here.
+void read_run_provenance(const fs::path& file, compare::Provenance& p) {
+  std::ifstream in(file);
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("provenance")) return;
+  const auto& pj = j.at("provenance");
+  if (pj.contains("jobs") && pj.at("jobs").is_number()) p.jobs = pj.at("jobs").get<int>();
+  if (pj.contains("wall_time_s") && pj.at("wall_time_s").is_number())
+    p.wall_time_s = pj.at("wall_time_s").get<double>();
+}
+
+void prepare_out(const fs::path& out) {
+  if (!fs::exists(out)) {
+    fs::create_directories(out);
+    return;
+  }
+  if (!fs::is_directory(out)) throw InputError(fmt::format("{}: exists and is not a folder", out.string()));
+  if (fs::is_empty(out)) return;
+  if (!fs::is_regular_file(out / "index.html")) {
+    throw InputError(fmt::format("{}: exists, is not empty and is not a report (no index.html): not replaced",
+                                 out.string()));
+  }
+  fs::remove_all(out);
+  fs::create_directories(out);
+}
+
+}  // namespace
+
+fs::path find_run_dir(const fs::path& suite_dir, const compare::CaseScore& c) {
+  if (!c.name.empty() && fs::is_directory(suite_dir / c.name) && is_run_folder(suite_dir / c.name))
+    return suite_dir / c.name;
+  if (!c.run_dir.empty()) {
+    const fs::path r(c.run_dir);
+    if (fs::is_directory(r) && is_run_folder(r)) return r;
+    if (r.is_relative() && is_run_folder(suite_dir / r)) return suite_dir / r;
+  }
+  if (is_run_folder(suite_dir)) return suite_dir;
+  return {};
+}
+
+ReportResult write_report(const ReportOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const fs::path card_file = options.suite_dir / "scorecard.json";
+  if (!fs::is_regular_file(card_file)) {
+    throw InputError(
+        fmt::format("{}: no scorecard.json: not a folder written by granbench suite, gate or pipeline",
+                    options.suite_dir.string()));
+  }
+  compare::Scorecard card = compare::read_scorecard(card_file);
+  read_run_provenance(card_file, card.provenance);
+  const fs::path out = options.out.empty() ? options.suite_dir / "report" : options.out;
+  prepare_out(out);
+
+  ReportResult r;
+  r.page = make_page(card, options.suite_dir.string());
+  std::vector<CollapseCurve> collapse;
+  std::set<std::string> used;
+  for (auto& section : r.page.cases) {
+    const auto& c = section.score;
+    const std::string sub = case_folder(c, used);
+    const fs::path run_dir = find_run_dir(options.suite_dir, c);
+    if (run_dir.empty()) {
+      section.notes.push_back(
+          fmt::format("no run folder found (looked for {} and run_dir \"{}\"): no figures",
+                      (options.suite_dir / c.name).string(), c.run_dir));
+      continue;
+    }
+    try {
+      const compare::RunData run = compare::load_run(run_dir);
+      CaseFigures figs = write_case_figures(run, c, out, sub);
+      section.figures = std::move(figs.figures);
+      section.notes.insert(section.notes.end(), figs.notes.begin(), figs.notes.end());
+      CollapseCurve curve;
+      if (collapse_curve(run, c, curve)) collapse.push_back(std::move(curve));
+    } catch (const Error& e) {
+      section.notes.push_back(fmt::format("{}: cannot be read: {}: no figures", run_dir.string(), e.what()));
+    }
+  }
+  if (!collapse.empty()) {
+    r.page.suite_figures.push_back(write_collapse_figure(collapse, out, "suite"));
+  } else {
+    r.page.suite_notes.push_back(
+        "no jamming-front case (a simulated sigma_prefactor_ratio target): no collapse");
+  }
+
+  std::vector<Figure> all = r.page.suite_figures;
+  for (const auto& s : r.page.cases)
+    all.insert(all.end(), s.figures.begin(), s.figures.end());
+  const int jobs =
+      options.jobs > 0 ? options.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  r.errors = draw_figures(out, all, jobs, options.gnuplot);
+  // A figure that was not drawn is not shown: its error is.
+  const auto drop_failed = [&](std::vector<Figure>& figs, std::vector<std::string>& notes) {
+    std::vector<Figure> kept;
+    for (auto& f : figs) {
+      if (is_png(out / f.png)) {
+        kept.push_back(std::move(f));
+      } else {
+        notes.push_back(fmt::format("{}: not drawn (gnuplot)", f.png));
+      }
+    }
+    figs = std::move(kept);
+  };
+  drop_failed(r.page.suite_figures, r.page.suite_notes);
+  for (auto& s : r.page.cases)
+    drop_failed(s.figures, s.notes);
+
+  r.index = out / "index.html";
+  core::write_text_atomically(r.index, render_html(r.page));
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+}  // namespace gb::report

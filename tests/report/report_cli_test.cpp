@@ -1,0 +1,295 @@
+// SPDX-License-Identifier: MIT
+// End-to-end: `granbench report` on a small suite it runs once (a filmed scene of 2 x 20 disks with a target
+// that fails by construction, and 4 pair collisions): the page lists every target of the suite's
+// scorecard.json with its status, the failing ones first and alone in the failing table; every image it shows
+// is a PNG and every data file and script it links exists; the CSVs hold the run's numbers (read here from
+// observables.csv and pairs.csv); bad input exits 2 naming the folder; the HTML checker finds no error; a
+// headless Chromium loads every image (skipped when Chromium is not installed; scripts/setup.sh installs it).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <tuple>
+
+#include "tests/common/run_cli.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using gb::test::granbench;
+
+using testing::HasSubstr;
+
+const std::string scene_case = R"(name = "tiny_scene"
+[units]
+system = "physical"
+[box]
+width = 24.0
+height = 24.0
+[initial.clusters]
+n = 20
+phi0 = 0.71
+v0 = 52.0
+gap = 0.5
+[run]
+t_end = 0.2
+observe_interval = 0.001
+frame_interval = 0.01
+[film]
+px_per_cm = 12.5
+size = [300, 300]
+[[target]]
+metric = "energy_after_jam"
+expected = [0.0, 1.0]
+[[target]]
+metric = "energy_after_jam"
+source = "piv"
+expected = [0.0, 1.0]
+[[target]]
+metric = "tail_kurtosis"
+expected = [0.0, inf]
+time = 0.1
+component = "x"
+# fails by construction: the model conserves momentum to round-off
+[[target]]
+metric = "momentum_drift"
+expected = 1.0
+tolerance = 0.01
+)";
+
+const std::string pairs_case = R"(name = "tiny_pairs"
+[units]
+system = "physical"
+[pairs]
+count = 4
+speed = [30.0, 80.0]
+seed = 7
+[[target]]
+metric = "pair_head_on_eps_n"
+expected = [0.0, 0.78]
+[[target]]
+metric = "pair_energy_ratio"
+expected = [0.0, 1.0]
+range = [0.1, 0.6]
+)";
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// PNG signature and a nonzero IHDR size (PNG spec, sec. 5.2 and 11.2.2), read here independently of report/.
+bool valid_png(const fs::path& p) {
+  const std::string b = read_text(p);
+  if (b.size() < 24 || b.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 || b.compare(12, 4, "IHDR") != 0)
+    return false;
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(b[i]); };
+  const unsigned w = (byte(16) << 24) | (byte(17) << 16) | (byte(18) << 8) | byte(19);
+  const unsigned h = (byte(20) << 24) | (byte(21) << 16) | (byte(22) << 8) | byte(23);
+  return w > 0 && h > 0;
+}
+
+std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> row;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ','))
+      row.push_back(cell);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+using Entry = std::tuple<std::string, int, std::string>;  // case, target (1-based), status
+
+std::vector<Entry> rows_of_table(const std::string& html, const std::string& id) {
+  std::vector<Entry> out;
+  const auto start = html.find("<table id=\"" + id + "\">");
+  if (start == std::string::npos) return out;
+  const std::string t = html.substr(start, html.find("</table>", start) - start);
+  const std::regex row(R"re(data-status="([a-z_]+)" data-case="([^"]+)" data-target="(\d+)")re");
+  for (auto it = std::sregex_iterator(t.begin(), t.end(), row); it != std::sregex_iterator(); ++it)
+    out.emplace_back((*it)[2], std::stoi((*it)[3]), (*it)[1]);
+  return out;
+}
+
+bool fails_gate(const std::string& s) {
+  return s == "fail" || s == "unexpected_pass" || s == "error";
+}
+
+class ReportCli : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("gb_report_cli_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "cases" / "scene");
+    fs::create_directories(dir_ / "cases" / "pairs");
+    std::ofstream(dir_ / "cases" / "scene" / "case.toml") << scene_case;
+    std::ofstream(dir_ / "cases" / "pairs" / "case.toml") << pairs_case;
+    suite_ = dir_ / "suite";
+    const auto s = granbench(
+        "suite " + gb::test::quoted((dir_ / "cases").string(), "--out", suite_.string(), "--quiet"));
+    suite_output_ = s.output;
+    report_ = granbench("report " + gb::test::quoted(suite_.string()));
+    html_ = read_text(suite_ / "report" / "index.html");
+    std::ifstream in(suite_ / "scorecard.json");
+    card_ = nlohmann::json::parse(in, nullptr, false);
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  void SetUp() override {
+    ASSERT_FALSE(card_.is_discarded()) << suite_output_;
+    ASSERT_EQ(report_.status, 0) << report_.output;
+  }
+  static inline fs::path dir_, suite_;
+  static inline std::string suite_output_, html_;
+  static inline gb::test::CommandResult report_;
+  static inline nlohmann::json card_;
+};
+
+TEST_F(ReportCli, ThePageListsEveryTargetOfTheScorecardWithItsStatusFailingFirst) {
+  std::multiset<Entry> expected, expected_failing;
+  for (const auto& c : card_["cases"]) {
+    for (const auto& t : c["targets"]) {
+      const Entry e{c["name"].get<std::string>(), t["index"].get<int>(), t["status"].get<std::string>()};
+      expected.insert(e);
+      if (fails_gate(std::get<2>(e))) expected_failing.insert(e);
+    }
+  }
+  ASSERT_EQ(expected.size(), 6u);
+  const auto all = rows_of_table(html_, "all-targets");
+  EXPECT_EQ(std::multiset<Entry>(all.begin(), all.end()), expected);
+  const auto failing = rows_of_table(html_, "failing-targets");
+  EXPECT_EQ(std::multiset<Entry>(failing.begin(), failing.end()), expected_failing);
+  // the target that fails by construction is among them, and the failing rows come first
+  EXPECT_EQ(std::count(failing.begin(), failing.end(), Entry{"tiny_scene", 4, "fail"}), 1);
+  bool seen_passing = false;
+  for (const auto& e : all) {
+    if (!fails_gate(std::get<2>(e))) seen_passing = true;
+    EXPECT_FALSE(seen_passing && fails_gate(std::get<2>(e))) << std::get<0>(e) << " " << std::get<1>(e);
+  }
+  EXPECT_THAT(report_.output, HasSubstr("report: "));
+}
+
+TEST_F(ReportCli, EveryImageIsAPngAndEveryLinkedFileExists) {
+  const std::regex img(R"re(<img src="([^"]+)")re"), link(R"re(<a href="([^"#]+)")re");
+  std::size_t images = 0, links = 0;
+  for (auto it = std::sregex_iterator(html_.begin(), html_.end(), img); it != std::sregex_iterator();
+       ++it, ++images)
+    EXPECT_TRUE(valid_png(suite_ / "report" / (*it)[1].str())) << (*it)[1];
+  for (auto it = std::sregex_iterator(html_.begin(), html_.end(), link); it != std::sregex_iterator();
+       ++it, ++links)
+    EXPECT_TRUE(fs::is_regular_file(suite_ / "report" / (*it)[1].str())) << (*it)[1];
+  // tiny_scene: energy, sigma, velocity at 0.1 s; tiny_pairs: pairs
+  EXPECT_EQ(images, 4u);
+  for (const std::string f : {"tiny_scene/energy.png", "tiny_scene/sigma.png", "tiny_scene/velocity_t0.1.png",
+                              "tiny_pairs/pairs.png"})
+    EXPECT_THAT(html_, HasSubstr("<img src=\"" + f + "\"")) << f;
+  EXPECT_GT(links, 8u);
+}
+
+TEST_F(ReportCli, TheCsvsBesideTheFiguresHoldTheRunsNumbers) {
+  // energy: E_T / E0 with E0 = E_T + E_R at the last row without contacts before the first with one
+  // (docs/compare.md), from observables.csv (reduced units, tau = 0.8 / 3e5 s)
+  const auto obs = read_csv(suite_ / "tiny_scene" / "observables.csv");
+  ASSERT_GT(obs.size(), 10u);
+  const auto& head = obs[0];
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
+  };
+  std::size_t impact = 1;
+  while (impact + 1 < obs.size() && std::stod(obs[impact + 1][col("contacts")]) == 0.0)
+    ++impact;
+  const double e0 = std::stod(obs[impact][col("E_T")]) + std::stod(obs[impact][col("E_R")]);
+  const auto csv = read_csv(suite_ / "report" / "tiny_scene" / "energy_simulation.csv");
+  ASSERT_EQ(csv.size(), obs.size());
+  const std::size_t k = obs.size() / 2;
+  const double tau_s = 0.8 / 3.0e5;
+  EXPECT_NEAR(std::stod(csv[k][0]),
+              (std::stod(obs[k][col("time")]) - std::stod(obs[impact][col("time")])) * tau_s, 1e-9);
+  EXPECT_NEAR(std::stod(csv[k][1]), std::stod(obs[k][col("E_T")]) / e0, 1e-6);
+  // pairs: each collision's E_f/E_i as pairs.csv has it
+  const auto pairs = read_csv(suite_ / "tiny_pairs" / "pairs.csv");
+  const auto figure = read_csv(suite_ / "report" / "tiny_pairs" / "pairs_collisions.csv");
+  ASSERT_EQ(pairs.size(), figure.size());
+  const auto ratio = static_cast<std::size_t>(std::find(pairs[0].begin(), pairs[0].end(), "energy_ratio") -
+                                              pairs[0].begin());
+  for (std::size_t i = 1; i < pairs.size(); ++i)
+    EXPECT_NEAR(std::stod(figure[i][2]), std::stod(pairs[i][ratio]), 1e-9) << i;
+}
+
+TEST_F(ReportCli, AFolderWithoutAScorecardExitsTwoNamingIt) {
+  const auto empty = dir_ / "not_a_suite";
+  fs::create_directories(empty);
+  const auto r = granbench("report " + gb::test::quoted(empty.string()));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(empty.string() + ": no scorecard.json"));
+  EXPECT_FALSE(fs::exists(empty / "report"));
+}
+
+TEST_F(ReportCli, TheHtmlCheckerFindsNoError) {
+  if (std::system("tidy -v > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "tidy is not installed (scripts/setup.sh)";
+  const auto r =
+      gb::test::run_command("tidy -q -e " + gb::test::quoted((suite_ / "report" / "index.html").string()));
+  EXPECT_LT(r.status, 2) << r.output;  // 0 clean, 1 warnings, 2 errors
+  EXPECT_THAT(r.output, testing::Not(HasSubstr("Error:")));
+}
+
+std::string chromium() {
+  for (const std::string c : {"chromium", "chromium-browser", "google-chrome"}) {
+    if (std::system(("command -v " + c + " > /dev/null 2>&1").c_str()) == 0) return c;
+  }
+  return {};
+}
+
+TEST_F(ReportCli, HeadlessChromiumLoadsEveryImageAndShowsTheFailingTargets) {
+  const std::string browser = chromium();
+  if (browser.empty()) GTEST_SKIP() << "Chromium is not installed (scripts/setup.sh installs it)";
+  // A copy of the page with a probe appended, beside it so that its relative links resolve: the page itself
+  // has no script.
+  const fs::path probe = suite_ / "report" / "probe.html";
+  std::string page = html_;
+  page.insert(
+      page.rfind("</body>"),
+      "<script>window.addEventListener('load',()=>{const i=[...document.images];"
+      "document.body.setAttribute('data-probe',i.filter(x=>x.complete&&x.naturalWidth>0).length+'/'+i.length+"
+      "'/'+document.querySelectorAll('#failing-targets tbody tr').length);});</script>");
+  std::ofstream(probe) << page;
+  const std::string flags =
+      "--headless --no-sandbox --disable-gpu --disable-background-networking "
+      "--virtual-time-budget=5000 --user-data-dir=" +
+      gb::test::quoted((dir_ / "chromium-profile").string());
+  const auto dom = gb::test::run_command(browser + " " + flags + " --dump-dom " +
+                                         gb::test::quoted("file://" + probe.string()));
+  std::size_t failing = 0;
+  for (const auto& c : card_["cases"])
+    for (const auto& t : c["targets"])
+      failing += fails_gate(t["status"].get<std::string>()) ? 1 : 0;
+  EXPECT_THAT(dom.output, HasSubstr("data-probe=\"4/4/" + std::to_string(failing) + "\""))
+      << dom.output.substr(0, 3000);
+  fs::remove(probe);
+  // the screenshot, kept as the test's artefact (GB_BINARY_DIR/tests/report/report_screenshot.png)
+  const char* bin = std::getenv("GB_BINARY_DIR");
+  const fs::path shot =
+      bin ? fs::path(bin) / "tests" / "report" / "report_screenshot.png" : dir_ / "screenshot.png";
+  fs::remove(shot);
+  const auto s = gb::test::run_command(
+      browser + " " + flags + " --window-size=1280,2400 --screenshot=" + gb::test::quoted(shot.string()) +
+      gb::test::quoted("file://" + (suite_ / "report" / "index.html").string()));
+  EXPECT_TRUE(valid_png(shot)) << s.output;
+}
+
+}  // namespace

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
-// granbench report SUITE_DIR [--out DIR] [--jobs N]: the suite's results as a page (docs/report.md) ->
-// SUITE_DIR/report/index.html. Exit status: 0 written; 2 bad input (no scorecard.json, an OUT that is not a
-// report); 3 a figure could not be drawn (gnuplot missing or failed; the page is still written, saying so).
+// granbench report SUITE_DIR [--out DIR] [--jobs N] [--against OTHER]: the suite's results as a page
+// (docs/report.md) -> SUITE_DIR/report/index.html. Exit status: 0 written; 2 bad input (no scorecard.json, an
+// OUT that is not a report); 3 a figure could not be drawn (gnuplot missing or failed; the page is still
+// written, saying so).
 #include <fmt/core.h>
 
 #include <memory>
@@ -15,7 +16,7 @@ void add_report_command(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand(
       "report", "The suite's results as a page with the paper's figures -> SUITE_DIR/report/");
   struct Args {
-    std::string suite_dir, out, gnuplot = "gnuplot";
+    std::string suite_dir, out, gnuplot = "gnuplot", against;
     int jobs = 0;
   };
   auto a = std::make_shared<Args>();
@@ -24,12 +25,16 @@ void add_report_command(CLI::App& app, int& status) {
   cmd->add_option("--out", a->out, "the report's folder (default: SUITE_DIR/report)");
   cmd->add_option("--jobs", a->jobs, "figures drawn at once (default: one per core)");
   cmd->add_option("--gnuplot", a->gnuplot, "the gnuplot command")->capture_default_str();
+  cmd->add_option("--against", a->against,
+                  "a second suite folder (or scorecard.json): every target in both, with the change, largest "
+                  "first");
   cmd->callback([a, &status] {
     report::ReportOptions o;
     o.suite_dir = a->suite_dir;
     o.out = a->out;
     o.jobs = a->jobs;
     o.gnuplot = a->gnuplot;
+    o.against = a->against;
     const auto r = report::write_report(o);
     std::size_t figures = r.page.suite_figures.size();
     for (const auto& c : r.page.cases)
@@ -37,6 +42,11 @@ void add_report_command(CLI::App& app, int& status) {
     for (const auto& e : r.errors)
       fmt::print(stderr, "granbench: report: figure not drawn: {}\n", e);
     fmt::print("report: {}  ({} figures, {:.1f} s)\n", r.index.string(), figures, r.seconds);
+    if (r.page.comparison) {
+      const auto& c = *r.page.comparison;
+      fmt::print("against {}: {} targets in both, {} only here, {} only there\n", c.against, c.rows.size(),
+                 c.only_here.size(), c.only_there.size());
+    }
     status = r.errors.empty() ? 0 : 3;
   });
 }

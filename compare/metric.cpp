@@ -15,7 +15,7 @@ namespace {
 
 // The keys every target has (core/target.hpp); a metric's own keys come on top.
 constexpr std::string_view common_keys[] = {"metric", "source", "expected", "tolerance", "baseline_tolerance",
-                                            "expect", "reason", "units",    "variants"};
+                                            "expect", "reason", "units",    "variants",  "index"};
 
 std::vector<MetricInfo> gather() {
   std::vector<MetricInfo> all;

@@ -367,6 +367,9 @@ TargetSpec parse_target(Section s, int index, const Units& case_units, const std
         "a known finding needs its reason: add reason = \"why the paper's model misses it (source)\"");
   }
   t.units = s.choice("units", case_units.system, system_choices);
+  // A resolved case keeps each target's number in its case file, so that a variant's targets are named as in
+  // the file and baselines match them across variants.
+  t.index = static_cast<int>(s.integer("index", index + 1, 1)) - 1;
   applies = true;
   if (const auto* v = s.find("variants")) {
     const auto* arr = v->as_array();
@@ -656,7 +659,7 @@ std::string Case::resolved_toml() const {
   if (!targets.empty()) {
     toml::array list;
     for (const auto& t : targets) {
-      toml::table tt{{"metric", t.metric}, {"source", to_string(t.source)}};
+      toml::table tt{{"metric", t.metric}, {"index", t.index + 1}, {"source", to_string(t.source)}};
       if (t.is_range) {
         tt.insert("expected", toml::array{t.expected_lo, t.expected_hi});
       } else {

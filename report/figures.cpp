@@ -18,32 +18,32 @@
 #include "compare/inputs.hpp"
 #include "core/error.hpp"
 #include "fits/tail.hpp"
+#include "report/figure_files.hpp"
 
 namespace gb::report {
 
 namespace fs = std::filesystem;
 
-namespace {
+namespace detail {
 
-constexpr double default_phi_j = 0.907;  // pi / sqrt(12), the paper's phi_J (Sec. IV D), as compare/ uses it
-
-struct Column {
-  std::string name;
-  std::vector<double> values;
-};
-
-// A CSV of equal-length columns: one header line, then the numbers (10 significant digits).
-void write_csv(const fs::path& file, const std::vector<Column>& cols) {
+void write_csv(const fs::path& file, const std::vector<Column>& cols,
+               const std::vector<std::size_t>& blocks) {
   std::ofstream out(file);
   if (!out) throw IoError(fmt::format("{}: cannot write", file.string()));
   for (std::size_t c = 0; c < cols.size(); ++c)
     out << (c ? "," : "") << cols[c].name;
   out << '\n';
   const std::size_t rows = cols.empty() ? 0 : cols.front().values.size();
+  std::size_t block = 0, left = blocks.empty() ? rows : blocks.front();
   for (std::size_t r = 0; r < rows; ++r) {
+    while (left == 0 && block + 1 < blocks.size()) {
+      out << "\n\n";  // gnuplot: the next data block (index)
+      left = blocks[++block];
+    }
     for (std::size_t c = 0; c < cols.size(); ++c)
       out << (c ? "," : "") << fmt::format("{:.10g}", cols[c].values[r]);
     out << '\n';
+    if (left > 0) --left;
   }
   if (!out) throw IoError(fmt::format("{}: write failed", file.string()));
 }
@@ -54,39 +54,38 @@ void write_text(const fs::path& file, const std::string& text) {
   if (!out) throw IoError(fmt::format("{}: cannot write", file.string()));
 }
 
-// The figure's files: REPORT_DIR/<subdir>/<stem>.{gp,png} and the named CSVs beside them.
-struct FigureFiles {
-  fs::path dir;
-  std::string subdir, stem;
-  Figure figure;
-  FigureFiles(const fs::path& report_dir, const std::string& sub, std::string name)
-      : dir(report_dir / sub), subdir(sub), stem(std::move(name)) {
-    fs::create_directories(dir);
-    figure.png = subdir + "/" + stem + ".png";
-    figure.script = subdir + "/" + stem + ".gp";
-  }
-  // Writes a CSV beside the figure; returns its file name (as the script refers to it).
-  std::string csv(const std::string& suffix, const std::vector<Column>& cols) {
-    const std::string name = stem + "_" + suffix + ".csv";
-    write_csv(dir / name, cols);
-    figure.data.push_back(subdir + "/" + name);
-    return name;
-  }
-  Figure finish(const std::string& body) {
-    std::string s = fmt::format(
-        "# granbench report: {}\n# Redraw in this folder: gnuplot {}.gp  (the data: the CSV files beside "
-        "it)\n"
-        "set terminal pngcairo size {} enhanced font 'sans,11'\nset output '{}.png'\n"
-        "set datafile separator ','\nset grid\n",
-        figure.title, stem, size, stem);
-    write_text(dir / (stem + ".gp"), s + body);
-    return figure;
-  }
-  std::string size = "800,560";
-};
+FigureFiles::FigureFiles(const fs::path& report_dir, const std::string& sub, std::string name,
+                         std::string_view extension)
+    : dir(report_dir / sub), subdir(sub), stem(std::move(name)) {
+  fs::create_directories(dir);
+  figure.png = subdir + "/" + stem + "." + std::string(extension);
+  figure.script = subdir + "/" + stem + ".gp";
+}
 
-// The unit system the case's figures use: its targets' (they say which the paper's figure has), else the
-// case's.
+std::string FigureFiles::csv(const std::string& suffix, const std::vector<Column>& cols,
+                             const std::vector<std::size_t>& blocks) {
+  const std::string name = stem + "_" + suffix + ".csv";
+  write_csv(dir / name, cols, blocks);
+  figure.data.push_back(subdir + "/" + name);
+  return name;
+}
+
+Figure FigureFiles::finish(const std::string& body, int gif_delay) {
+  const bool gif = figure.png.ends_with(".gif");
+  const std::string image = fs::path(figure.png).filename().string();
+  const std::string terminal =
+      gif ? fmt::format("set terminal gif animate delay {} loop 0 optimize size {} font 'sans,9'\n",
+                        gif_delay, size)
+          : fmt::format("set terminal pngcairo size {} enhanced font 'sans,11'\n", size);
+  std::string s = fmt::format(
+      "# granbench report: {}\n# Redraw in this folder: gnuplot {}.gp  (the data: the CSV files beside "
+      "it)\n"
+      "{}set output '{}'\nset datafile separator ','\nset grid\n",
+      figure.title, stem, terminal, image);
+  write_text(dir / (stem + ".gp"), s + body);
+  return figure;
+}
+
 core::Units::System plot_units(const compare::RunData& run, const compare::CaseScore& score) {
   if (!score.targets.empty()) return score.targets.front().target.units;
   return run.resolved.units.system;
@@ -115,7 +114,7 @@ const compare::TargetScore* find_target(const compare::CaseScore& score, std::st
   return nullptr;
 }
 
-double detail(const compare::TargetScore& ts, const std::string& name, double fallback = std::nan("")) {
+double detail_of(const compare::TargetScore& ts, const std::string& name, double fallback) {
   const auto it = ts.score.measured.details.find(name);
   return it == ts.score.measured.details.end() ? fallback : it->second;
 }
@@ -134,6 +133,12 @@ std::vector<core::TargetSource> sources_of(const compare::RunData& run) {
   if (run.piv) s.push_back(core::TargetSource::piv);
   return s;
 }
+
+}  // namespace detail
+
+using namespace detail;
+
+namespace {
 
 // --- Fig. 4: E_T/E0 and E_R/E0 since the impact
 // ---------------------------------------------------------------
@@ -210,8 +215,8 @@ void sigma_figure(const compare::RunData& run, const compare::CaseScore& score, 
                          src == core::TargetSource::piv ? "points pt 7 ps 0.6" : "lines lw 2", colour,
                          source_name(src));
     if (const auto* fit = find_target(score, "sigma_exponent", src, units)) {
-      const double k = detail(*fit, "prefactor"), lo = detail(*fit, "window_lo"),
-                   hi = detail(*fit, "window_hi");
+      const double k = detail_of(*fit, "prefactor"), lo = detail_of(*fit, "window_lo"),
+                   hi = detail_of(*fit, "window_hi");
       const double alpha = fit->score.measured.value;
       if (std::isfinite(k) && std::isfinite(lo) && std::isfinite(hi)) {
         defs += fmt::format("fit_{}(x) = (x >= {} && x <= {}) ? {} * x**{} : 1/0\n", tag, g(lo), g(hi), g(k),
@@ -236,10 +241,10 @@ void sigma_figure(const compare::RunData& run, const compare::CaseScore& score, 
   double k_eq4 = std::nan("");
   std::string eq4_from = "the case's clusters (n, aspect, phi0, v0; phi_J = 0.907)";
   if (const auto* pre = find_target(score, "sigma_prefactor_ratio", core::TargetSource::simulation, units)) {
-    k_eq4 = detail(*pre, "K_eq4");
+    k_eq4 = detail_of(*pre, "K_eq4");
     eq4_from = fmt::format("target {} (a = {} σ, v0 = {} σ/τ, phi0 = {}, phi_J = {})", pre->target.index + 1,
-                           format_number(detail(*pre, "a")), format_number(detail(*pre, "v0")),
-                           format_number(detail(*pre, "phi0")), format_number(detail(*pre, "phi_j")));
+                           format_number(detail_of(*pre, "a")), format_number(detail_of(*pre, "v0")),
+                           format_number(detail_of(*pre, "phi0")), format_number(detail_of(*pre, "phi_j")));
   }
   if (!std::isfinite(k_eq4)) k_eq4 = eq4_from_case(run, units);
   if (std::isfinite(k_eq4)) {
@@ -293,8 +298,8 @@ void velocity_figure(const compare::RunData& run, const compare::CaseScore& scor
         const auto* tv = std::get_if<double>(&tk->second.value);
         const auto* cv = std::get_if<std::string>(&ck->second.value);
         if (!tv || *tv != time || !cv || cv->empty() || cv->front() != comp) continue;
-        v_min = std::max(0.0, detail(ts, "v_min", 0.0));
-        centre = detail(ts, "center", 0.0);
+        v_min = std::max(0.0, detail_of(ts, "v_min", 0.0));
+        centre = detail_of(ts, "center", 0.0);
       }
       double actual = 0.0;
       fits::Samples s;
@@ -469,6 +474,9 @@ CaseFigures write_case_figures(const compare::RunData& run, const compare::CaseS
     }
     for (const double t : times)
       attempt("velocity", [&] { velocity_figure(run, score, units, t, report_dir, subdir, out); });
+    attempt("decay (Fig. 7)", [&] { decay_figure(run, score, units, report_dir, subdir, out); });
+    attempt("frame (Fig. 5)",
+            [&] { film_figures(run, units, case_t_jam(run, score, units), report_dir, subdir, out); });
   }
   if (!run.pairs.empty()) attempt("pairs", [&] { pairs_figure(run, score, report_dir, subdir, out); });
   return out;
@@ -479,7 +487,7 @@ bool collapse_curve(const compare::RunData& run, const compare::CaseScore& score
   for (const auto& ts : score.targets) {
     if (ts.target.metric != "sigma_prefactor_ratio" || ts.target.source != core::TargetSource::simulation)
       continue;
-    const double a = detail(ts, "a"), v0 = detail(ts, "v0");
+    const double a = detail_of(ts, "a"), v0 = detail_of(ts, "v0");
     if (!(a > 0.0) || !(v0 > 0.0)) continue;
     // reduced units: v0 in sigma/tau and a in sigma are the details' units (compare/metrics_energy.cpp)
     const fits::Series s = compare::sigma_series(
@@ -489,8 +497,8 @@ bool collapse_curve(const compare::RunData& run, const compare::CaseScore& score
     out.sigma = s.y;
     for (const double t : s.t)
       out.x.push_back(v0 * t / a);
-    out.phi0 = detail(ts, "phi0");
-    out.phi_j = detail(ts, "phi_j", default_phi_j);
+    out.phi0 = detail_of(ts, "phi0");
+    out.phi_j = detail_of(ts, "phi_j", default_phi_j);
     return !out.x.empty();
   }
   return false;
@@ -542,11 +550,11 @@ std::vector<std::string> draw_figures(const fs::path& report_dir, const std::vec
                       shell_quote(script.filename().string()), shell_quote(log.filename().string()));
       const int rc = std::system(cmd.c_str());
       std::string message;
-      if (rc != 0 || !is_png(png)) {
+      if (rc != 0 || !is_image(png)) {
         std::ifstream in(log);
         const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
         message = fmt::format("{}: gnuplot {} (exit {}): {}", figures[i].png,
-                              rc != 0 ? "failed" : "left no PNG", rc, text.substr(0, 2000));
+                              rc != 0 ? "failed" : "left no valid image", rc, text.substr(0, 2000));
       }
       std::error_code ec;
       fs::remove(log, ec);
@@ -581,6 +589,49 @@ bool is_png(const fs::path& file, int* width, int* height) {
   if (width) *width = w;
   if (height) *height = h;
   return w > 0 && h > 0;
+}
+
+int gif_frames(const fs::path& file, int* width, int* height) {
+  // GIF89a (W3C, 1990): header, logical screen descriptor, global colour table, then blocks until the
+  // trailer 0x3B: 0x21 extensions and 0x2C images (descriptor, local colour table, LZW code size), each
+  // followed by data sub-blocks (a size byte, then that many bytes; size 0 ends them).
+  std::ifstream in(file, std::ios::binary);
+  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (b.size() < 13 || (b.compare(0, 6, "GIF89a") != 0 && b.compare(0, 6, "GIF87a") != 0)) return -1;
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned>(static_cast<unsigned char>(b[i])); };
+  if (width) *width = static_cast<int>(byte(6) | (byte(7) << 8));
+  if (height) *height = static_cast<int>(byte(8) | (byte(9) << 8));
+  std::size_t at = 13;
+  if (byte(10) & 0x80u) at += 3u * (1u << ((byte(10) & 7u) + 1u));
+  const auto skip_sub_blocks = [&]() {
+    while (at < b.size() && byte(at) != 0)
+      at += 1 + byte(at);
+    ++at;  // the terminating 0
+    return at <= b.size();
+  };
+  int frames = 0;
+  while (at < b.size()) {
+    const unsigned kind = byte(at++);
+    if (kind == 0x3B) return frames;
+    if (kind == 0x21) {
+      if (++at > b.size() || !skip_sub_blocks()) return -1;  // the label, then its data
+    } else if (kind == 0x2C) {
+      if (at + 9 > b.size()) return -1;
+      const unsigned packed = byte(at + 8);
+      at += 9;
+      if (packed & 0x80u) at += 3u * (1u << ((packed & 7u) + 1u));
+      if (++at > b.size() || !skip_sub_blocks()) return -1;  // the LZW minimum code size, then the data
+      ++frames;
+    } else {
+      return -1;
+    }
+  }
+  return -1;  // no trailer: truncated
+}
+
+bool is_image(const fs::path& file) {
+  if (file.extension() == ".gif") return gif_frames(file) >= 1;
+  return is_png(file);
 }
 
 }  // namespace gb::report

@@ -125,6 +125,50 @@ void figures(std::string& h, const std::vector<Figure>& figs) {
   }
 }
 
+std::string value_pm(double v, double u) {
+  if (!std::isfinite(v)) return "—";
+  if (!std::isfinite(u)) return format_number(v);
+  return fmt::format("{} ± {}", format_number(v), format_number(u));
+}
+
+void comparison_section(std::string& h, const Comparison& c) {
+  h += fmt::format("<h2 id=\"changes\">Changes against {}</h2>\n", escape_html(c.against));
+  h += fmt::format(
+      "<p>Each target present in both scorecards (same case, variant, target number, metric and source): "
+      "this run's value, the other run's ({}, commit {}, {}), the change and |change| / √(u² + u_other²), "
+      "largest first. {} targets paired; {} only here, {} only there.</p>\n",
+      escape_html(c.other.code_version), escape_html(c.other.git_commit), escape_html(c.other.date),
+      c.rows.size(), c.only_here.size(), c.only_there.size());
+  h += "<table id=\"changes-table\">\n<thead><tr><th>case</th><th>#</th><th>metric</th><th>source</th>"
+       "<th>this run</th><th>other run</th><th>change</th><th>|change| / σ</th><th>status</th>"
+       "<th>status before</th></tr></thead>\n<tbody>\n";
+  for (const auto& r : c.rows) {
+    const std::string status(compare::to_string(r.status)), before(compare::to_string(r.other_status));
+    const std::string sig = std::isnan(r.significance) ? "—" : format_number(r.significance);
+    h += fmt::format(
+        "<tr class=\"status-{}\" data-case=\"{}\" data-target=\"{}\" data-significance=\"{}\">"
+        "<td>{}</td><td class=\"num\">{}</td><td>{}</td><td>{}</td><td class=\"num\">{}</td>"
+        "<td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td>"
+        "<td class=\"status\">{}</td><td>{}</td></tr>\n",
+        status, escape_html(r.case_name), r.index, sig, escape_html(r.case_name), r.index,
+        escape_html(r.metric), escape_html(r.source), escape_html(value_pm(r.value, r.uncertainty)),
+        escape_html(value_pm(r.other, r.other_uncertainty)),
+        !std::isfinite(r.change) ? std::string("—")
+        : r.change == 0.0        ? std::string("0")
+                                 : fmt::format("{:+.4g}", r.change),
+        sig, status, before);
+  }
+  h += "</tbody></table>\n";
+  for (const auto& [what, list] :
+       {std::pair{"Only in this run", &c.only_here}, std::pair{"Only in the other run", &c.only_there}}) {
+    if (list->empty()) continue;
+    h += fmt::format("<p>{}:</p>\n<ul>\n", what);
+    for (const auto& x : *list)
+      h += fmt::format("<li>{}</li>\n", escape_html(x));
+    h += "</ul>\n";
+  }
+}
+
 void notes(std::string& h, const std::vector<std::string>& ns) {
   if (ns.empty()) return;
   h += "<ul class=\"notes\">\n";
@@ -259,6 +303,7 @@ std::string render_html(const Page& page) {
     }
     h += "</ul>\n";
   }
+  if (page.comparison) comparison_section(h, *page.comparison);
   h += "<h2 id=\"targets\">All targets, failing first</h2>\n";
   target_table(h, page.rows, true, "all-targets");
 

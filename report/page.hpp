@@ -4,6 +4,7 @@
 // the files that report/figures.cpp wrote and gnuplot drew.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,33 @@ struct CaseSection {
   std::vector<std::string> notes;  // what could not be drawn, and why
 };
 
+// A target present in two scorecards (the same case, variant, target number, metric and source: the pairing
+// of compare::check_baseline, with the source too), for `granbench report DIR --against OTHER`.
+struct ChangeRow {
+  std::string case_name, variant, metric, source;
+  int index = 0;                                // 1-based
+  double value = 0.0, uncertainty = 0.0;        // this run
+  double other = 0.0, other_uncertainty = 0.0;  // the run it is compared against
+  double change = 0.0;                          // value - other
+  // |change| / sqrt(u^2 + u_other^2) (NaN when an uncertainty is not finite; inf when one value is not
+  // finite and the other is)
+  double significance = 0.0;
+  compare::Status status = compare::Status::error, other_status = compare::Status::error;
+};
+
+struct Comparison {
+  std::string against;  // the other suite folder, as given
+  compare::Provenance other;
+  // Largest |change| / uncertainty first: a value that appeared or vanished (inf), then the finite ones,
+  // then those without an uncertainty, then those not finite in both; ties in the scorecard's order.
+  std::vector<ChangeRow> rows;
+  std::vector<std::string> only_here, only_there;  // "case (variant) target N metric source"
+};
+
+// The targets of `card` that `other` also has, with both values and the change, sorted as above.
+Comparison compare_scorecards(const compare::Scorecard& card, const compare::Scorecard& other,
+                              std::string against);
+
 struct Page {
   compare::Provenance provenance;
   compare::Tally tally;
@@ -59,6 +87,7 @@ struct Page {
   std::vector<CaseSection> cases;
   std::vector<Figure> suite_figures;
   std::vector<std::string> suite_notes;
+  std::optional<Comparison> comparison;  // --against: the second scorecard, after the failing targets
 };
 
 // The page's sections and tables for a scorecard, without figures (report/report.cpp adds them).

@@ -3,9 +3,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -90,11 +92,28 @@ ReportResult write_report(const ReportOptions& options) {
   }
   compare::Scorecard card = compare::read_scorecard(card_file);
   read_run_provenance(card_file, card.provenance);
+  std::optional<Comparison> comparison;
+  if (!options.against.empty()) {
+    const fs::path other =
+        fs::is_directory(options.against) ? options.against / "scorecard.json" : options.against;
+    if (!fs::is_regular_file(other)) {
+      throw InputError(
+          fmt::format("--against {}: no scorecard.json (a folder written by granbench suite, gate "
+                      "or pipeline, or its scorecard.json)",
+                      options.against.string()));
+    }
+    try {
+      comparison = compare_scorecards(card, compare::read_scorecard(other), options.against.string());
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("--against {}: {}", options.against.string(), e.what()));
+    }
+  }
   const fs::path out = options.out.empty() ? options.suite_dir / "report" : options.out;
   prepare_out(out);
 
   ReportResult r;
   r.page = make_page(card, options.suite_dir.string());
+  r.page.comparison = std::move(comparison);
   std::vector<CollapseCurve> collapse;
   std::set<std::string> used;
   for (auto& section : r.page.cases) {
@@ -128,6 +147,8 @@ ReportResult write_report(const ReportOptions& options) {
   std::vector<Figure> all = r.page.suite_figures;
   for (const auto& s : r.page.cases)
     all.insert(all.end(), s.figures.begin(), s.figures.end());
+  // The animations first: they take longest (about 0.5 s each against 0.15 s), so the jobs end together.
+  std::stable_partition(all.begin(), all.end(), [](const Figure& f) { return f.png.ends_with(".gif"); });
   const int jobs =
       options.jobs > 0 ? options.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   r.errors = draw_figures(out, all, jobs, options.gnuplot);
@@ -135,7 +156,7 @@ ReportResult write_report(const ReportOptions& options) {
   const auto drop_failed = [&](std::vector<Figure>& figs, std::vector<std::string>& notes) {
     std::vector<Figure> kept;
     for (auto& f : figs) {
-      if (is_png(out / f.png)) {
+      if (is_image(out / f.png)) {
         kept.push_back(std::move(f));
       } else {
         notes.push_back(fmt::format("{}: not drawn (gnuplot)", f.png));

@@ -17,6 +17,8 @@ struct ReportOptions {
   std::filesystem::path out;        // default SUITE_DIR/report
   int jobs = 0;                     // gnuplot processes at once; 0: one per core
   std::string gnuplot = "gnuplot";  // the command that draws the figures
+  // --against: a second suite folder (or its scorecard.json) whose targets are shown beside these
+  std::filesystem::path against;
 };
 
 struct ReportResult {
@@ -27,7 +29,8 @@ struct ReportResult {
 };
 
 // Throws InputError when SUITE_DIR has no scorecard.json (naming it) or the scorecard does not parse, or when
-// OUT exists, is not empty and is not a report (it is replaced only when it holds an index.html).
+// OUT exists, is not empty and is not a report (it is replaced only when it holds an index.html), or when
+// `against` is given and has no scorecard.json or it does not parse (naming it; nothing is written then).
 ReportResult write_report(const ReportOptions& options);
 
 // The run folder of a case of the scorecard: SUITE_DIR/<name> when it exists, else the scorecard's run_dir

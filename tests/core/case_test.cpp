@@ -240,6 +240,7 @@ TEST(CaseTargets, ResolvedTomlKeepsTheVariantsTargetsWithTheirUnits) {
   EXPECT_EQ(back.variant, "ci");
   EXPECT_EQ(back.variant_why, ci.variant_why);
   ASSERT_EQ(back.targets.size(), 2u);
+  EXPECT_EQ(back.targets[1].index, 1);  // numbered as in the case file, also when a variant dropped one
   EXPECT_EQ(back.targets[1].units, Units::System::physical);  // times stay in s although the case is reduced
   EXPECT_EQ(back.targets[1].tolerance, 0.25);
   EXPECT_EQ(back.targets[1].keys.at("window").value, ci.targets[1].keys.at("window").value);

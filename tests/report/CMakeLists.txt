@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # report/: the page model and the figures' data on cases built in code (unit), and `granbench report` on a small
 # suite it runs, with the HTML checker and a headless browser when they are installed (e2e).
-gb_add_test(report_tests SOURCES page_test.cpp figures_test.cpp LIBS gb::report gb::compare gb::core fmt::fmt)
+gb_add_test(report_tests SOURCES page_test.cpp figures_test.cpp film_decay_test.cpp LIBS gb::report gb::compare gb::core fmt::fmt)
 if(TARGET granbench)
   gb_add_test(report_cli_tests SOURCES report_cli_test.cpp LIBS gb::core fmt::fmt nlohmann_json::nlohmann_json
               LABELS e2e)

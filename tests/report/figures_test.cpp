@@ -236,11 +236,17 @@ TEST(ReportFigures, GnuplotDrawsEveryScriptIntoAValidPngOfItsSize) {
   if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed (scripts/setup.sh installs gnuplot-nox)";
   const auto dir = fresh_dir("draw");
   const auto figs = write_case_figures(scene_run(), scene_score(), dir, "synthetic");
-  ASSERT_EQ(figs.figures.size(), 3u);  // energy, sigma, velocity at t = 8
+  // energy, sigma, velocity at t = 8, the frame and the animation (no late regime: no decay figure)
+  ASSERT_EQ(figs.figures.size(), 5u);
   const auto errors = draw_figures(dir, figs.figures, 2);
   EXPECT_TRUE(errors.empty()) << errors.front();
   for (const auto& f : figs.figures) {
     int w = 0, h = 0;
+    if (f.png.ends_with(".gif")) {
+      EXPECT_EQ(gif_frames(dir / f.png, &w, &h), 3) << f.png;  // the run's 3 frames
+      EXPECT_EQ(w, 480) << f.png;
+      continue;
+    }
     EXPECT_TRUE(is_png(dir / f.png, &w, &h)) << f.png;
     EXPECT_EQ(w, f.png.find("velocity") != std::string::npos ? 1000 : 800) << f.png;
   }

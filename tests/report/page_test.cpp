@@ -155,5 +155,88 @@ TEST(ReportPage, FiguresAreLinkedWithTheirDataAndScript) {
   EXPECT_THAT(html, HasSubstr("<a href=\"alpha/energy.gp\">energy.gp</a>"));
 }
 
+// --- --against
+// ----------------------------------------------------------------------------------------------
+
+// The known card moved: alpha target 1 (energy_after_jam) by 0.01 (u 0.004 and 0.003: 2 sigma), alpha target
+// 3 (sigma_exponent) by 0.07 (u 0.07 both: 0.707 sigma), beta target 1 not at all, beta target 2 became NaN;
+// beta target 3 is gone from the other card, and the other card has a case gamma this one does not.
+compare::Scorecard moved_card() {
+  compare::Scorecard card = known_card();
+  card.provenance.code_version = "0.0.9 (old)";
+  auto& a = card.cases[0].targets;
+  a[0].score.measured.value = 0.081 - 0.01;
+  a[0].score.measured.uncertainty = 0.003;
+  a[2].score.measured.value = 1.27 + 0.07;
+  auto& b = card.cases[1].targets;
+  b[1].score.measured.value = 3.0;
+  b[1].score.measured.uncertainty = 0.5;
+  b.pop_back();
+  compare::CaseScore g;
+  g.name = "gamma";
+  g.variant = "ci";
+  g.targets.push_back(target(0, "t_jam", compare::Status::pass, 1.0, 0.1));
+  card.cases.push_back(g);
+  return card;
+}
+
+TEST(ReportAgainst, TargetsPairByCaseVariantIndexMetricAndSourceAndSortByChangeOverUncertainty) {
+  const Comparison c = compare_scorecards(known_card(), moved_card(), "before");
+  EXPECT_EQ(c.against, "before");
+  EXPECT_EQ(c.other.code_version, "0.0.9 (old)");
+  ASSERT_EQ(c.rows.size(), 5u);
+  // beta 2 became finite from NaN (appeared): first; then alpha 1 (2.0 sigma), alpha 3 (0.707), the known
+  // finding alpha 2 and beta 1 (no change: 0, in the card's order)
+  EXPECT_EQ(c.rows[0].case_name, "beta");
+  EXPECT_EQ(c.rows[0].index, 2);
+  EXPECT_TRUE(std::isinf(c.rows[0].significance));
+  EXPECT_EQ(c.rows[1].case_name, "alpha");
+  EXPECT_EQ(c.rows[1].index, 1);
+  EXPECT_NEAR(c.rows[1].change, 0.01, 1e-12);
+  EXPECT_NEAR(c.rows[1].significance, 0.01 / std::hypot(0.004, 0.003), 1e-9);  // = 2
+  EXPECT_DOUBLE_EQ(c.rows[1].other, 0.071);
+  EXPECT_EQ(c.rows[2].index, 3);
+  EXPECT_NEAR(c.rows[2].significance, 0.07 / std::hypot(0.07, 0.07), 1e-9);
+  EXPECT_NEAR(c.rows[2].change, -0.07, 1e-12);
+  EXPECT_EQ(c.rows[3].case_name, "alpha");
+  EXPECT_EQ(c.rows[3].index, 2);
+  EXPECT_DOUBLE_EQ(c.rows[3].significance, 0.0);
+  EXPECT_EQ(c.rows[4].case_name, "beta");
+  EXPECT_EQ(c.rows[4].index, 1);
+  ASSERT_EQ(c.only_here.size(), 1u);
+  EXPECT_EQ(c.only_here[0], "beta (ci) target 3 t_jam simulation");
+  ASSERT_EQ(c.only_there.size(), 1u);
+  EXPECT_EQ(c.only_there[0], "gamma (ci) target 1 t_jam simulation");
+}
+
+TEST(ReportAgainst, ADifferentVariantOrSourceIsNotTheSameTarget) {
+  compare::Scorecard other = known_card();
+  other.cases[0].variant = "full";
+  other.cases[1].targets[0].target.source = core::TargetSource::piv;
+  const Comparison c = compare_scorecards(known_card(), other, "x");
+  EXPECT_EQ(c.rows.size(), 2u);  // beta targets 2 and 3
+  EXPECT_EQ(c.only_here.size(), 4u);
+  EXPECT_EQ(c.only_there.size(), 4u);
+}
+
+TEST(ReportAgainst, ThePageShowsTheChangesTableInItsOrder) {
+  Page p = make_page(known_card(), "suite");
+  p.comparison = compare_scorecards(known_card(), moved_card(), "before/");
+  const std::string html = render_html(p);
+  EXPECT_THAT(html, HasSubstr("<h2 id=\"changes\">Changes against before/</h2>"));
+  const auto start = html.find("<table id=\"changes-table\">");
+  ASSERT_NE(start, std::string::npos);
+  const std::string t = html.substr(start, html.find("</table>", start) - start);
+  const std::regex row(R"re(data-case="([^"]+)" data-target="(\d+)")re");
+  std::vector<std::string> order;
+  for (auto it = std::sregex_iterator(t.begin(), t.end(), row); it != std::sregex_iterator(); ++it)
+    order.push_back((*it)[1].str() + (*it)[2].str());
+  EXPECT_EQ(order, (std::vector<std::string>{"beta2", "alpha1", "alpha3", "alpha2", "beta1"}));
+  EXPECT_THAT(t, HasSubstr("<td class=\"num\">0.081 ± 0.004</td><td class=\"num\">0.071 ± 0.003</td>"
+                           "<td class=\"num\">+0.01</td><td class=\"num\">2</td>"));
+  EXPECT_THAT(html, HasSubstr("<li>gamma (ci) target 1 t_jam simulation</li>"));
+  EXPECT_THAT(render_html(make_page(known_card(), "suite")), Not(HasSubstr("changes-table")));
+}
+
 }  // namespace
 }  // namespace gb::report

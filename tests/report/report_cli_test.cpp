@@ -183,21 +183,65 @@ TEST_F(ReportCli, ThePageListsEveryTargetOfTheScorecardWithItsStatusFailingFirst
   EXPECT_THAT(report_.output, HasSubstr("report: "));
 }
 
-TEST_F(ReportCli, EveryImageIsAPngAndEveryLinkedFileExists) {
+// GIF89a header, then the image descriptors (0x2C) walked block by block to the trailer (GIF89a spec), read
+// here independently of report/: the number of images, or -1.
+int gif_images(const fs::path& p) {
+  const std::string b = read_text(p);
+  if (b.size() < 13 || b.compare(0, 6, "GIF89a") != 0) return -1;
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(b[i]); };
+  std::size_t at = 13 + ((byte(10) & 0x80) ? 3u * (1u << ((byte(10) & 7) + 1)) : 0u);
+  const auto blocks = [&] {
+    while (at < b.size() && byte(at) != 0)
+      at += 1u + byte(at);
+    return ++at <= b.size();
+  };
+  int images = 0;
+  while (at < b.size()) {
+    const unsigned char kind = byte(at++);
+    if (kind == 0x3B) return images;
+    if (kind == 0x21) {
+      ++at;
+      if (!blocks()) return -1;
+    } else if (kind == 0x2C && at + 9 <= b.size()) {
+      const unsigned char packed = byte(at + 8);
+      at += 9 + ((packed & 0x80) ? 3u * (1u << ((packed & 7) + 1)) : 0u) + 1u;
+      if (!blocks()) return -1;
+      ++images;
+    } else {
+      return -1;
+    }
+  }
+  return -1;
+}
+
+TEST_F(ReportCli, EveryImageIsAPngOrAnAnimatedGifAndEveryLinkedFileExists) {
   const std::regex img(R"re(<img src="([^"]+)")re"), link(R"re(<a href="([^"#]+)")re");
   std::size_t images = 0, links = 0;
   for (auto it = std::sregex_iterator(html_.begin(), html_.end(), img); it != std::sregex_iterator();
-       ++it, ++images)
-    EXPECT_TRUE(valid_png(suite_ / "report" / (*it)[1].str())) << (*it)[1];
+       ++it, ++images) {
+    const std::string src = (*it)[1].str();
+    if (src.ends_with(".gif")) {
+      EXPECT_GT(gif_images(suite_ / "report" / src), 1) << src;  // animated: more than one image
+    } else {
+      EXPECT_TRUE(valid_png(suite_ / "report" / src)) << src;
+    }
+  }
   for (auto it = std::sregex_iterator(html_.begin(), html_.end(), link); it != std::sregex_iterator();
        ++it, ++links)
     EXPECT_TRUE(fs::is_regular_file(suite_ / "report" / (*it)[1].str())) << (*it)[1];
-  // tiny_scene: energy, sigma, velocity at 0.1 s; tiny_pairs: pairs
-  EXPECT_EQ(images, 4u);
+  // tiny_scene: energy, sigma, velocity at 0.1 s, decay, frame with PIV vectors, animation; tiny_pairs: pairs
   for (const std::string f : {"tiny_scene/energy.png", "tiny_scene/sigma.png", "tiny_scene/velocity_t0.1.png",
-                              "tiny_pairs/pairs.png"})
+                              "tiny_scene/frame.png", "tiny_scene/animation.gif", "tiny_pairs/pairs.png"})
     EXPECT_THAT(html_, HasSubstr("<img src=\"" + f + "\"")) << f;
+  EXPECT_GE(images, 6u);
   EXPECT_GT(links, 8u);
+  // the animation: the run's 21 frames (0 to 0.2 s every 0.01 s), all shown
+  EXPECT_EQ(gif_images(suite_ / "report" / "tiny_scene" / "animation.gif"), 21);
+  EXPECT_LT(fs::file_size(suite_ / "report" / "tiny_scene" / "animation.gif"), 300'000u);
+  // the frame's PIV vectors are the windows of piv.h5 over v0 = 52 cm/s: none faster than a few v0
+  const auto piv = read_csv(suite_ / "report" / "tiny_scene" / "frame_piv.csv");
+  ASSERT_GT(piv.size(), 10u);
+  EXPECT_EQ(piv[0][0], "x_cm");
 }
 
 TEST_F(ReportCli, TheCsvsBesideTheFiguresHoldTheRunsNumbers) {
@@ -239,6 +283,50 @@ TEST_F(ReportCli, AFolderWithoutAScorecardExitsTwoNamingIt) {
   EXPECT_FALSE(fs::exists(empty / "report"));
 }
 
+TEST_F(ReportCli, AgainstItselfEveryTargetIsPairedWithNoChange) {
+  const auto out = dir_ / "against_self";
+  const auto r = granbench(
+      "report " + gb::test::quoted(suite_.string(), "--against", suite_.string(), "--out", out.string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string html = read_text(out / "index.html");
+  const auto start = html.find("<table id=\"changes-table\">");
+  ASSERT_NE(start, std::string::npos);
+  const std::string t = html.substr(start, html.find("</table>", start) - start);
+  const std::regex row(R"re(data-case="([^"]+)" data-target="(\d+)" data-significance="([^"]+)")re");
+  std::set<std::pair<std::string, int>> paired;
+  for (auto it = std::sregex_iterator(t.begin(), t.end(), row); it != std::sregex_iterator(); ++it) {
+    paired.emplace((*it)[1].str(), std::stoi((*it)[2].str()));
+    EXPECT_TRUE((*it)[3].str() == "0" || (*it)[3].str() == "—") << (*it)[0];
+  }
+  std::set<std::pair<std::string, int>> expected;
+  for (const auto& c : card_.at("cases")) {
+    for (std::size_t i = 0; i < c.at("targets").size(); ++i)
+      expected.emplace(c.at("name").get<std::string>(), static_cast<int>(i) + 1);
+  }
+  EXPECT_EQ(paired, expected);
+  EXPECT_THAT(r.output,
+              HasSubstr(std::to_string(expected.size()) + " targets in both, 0 only here, 0 only there"));
+}
+
+TEST_F(ReportCli, ABadAgainstExitsTwoNamingItAndWritesNothing) {
+  const auto out = dir_ / "against_bad";
+  const auto missing = dir_ / "no_such_suite";
+  auto r = granbench("report " +
+                     gb::test::quoted(suite_.string(), "--against", missing.string(), "--out", out.string()));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--against " + missing.string() + ": no scorecard.json"));
+  EXPECT_FALSE(fs::exists(out));
+  const auto broken = dir_ / "broken_suite";
+  fs::create_directories(broken);
+  std::ofstream(broken / "scorecard.json") << "{ not json";
+  r = granbench("report " +
+                gb::test::quoted(suite_.string(), "--against", broken.string(), "--out", out.string()));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--against " + broken.string()));
+  EXPECT_THAT(r.output, HasSubstr("scorecard.json"));
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST_F(ReportCli, TheHtmlCheckerFindsNoError) {
   if (std::system("tidy -v > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "tidy is not installed (scripts/setup.sh)";
@@ -255,6 +343,11 @@ std::string chromium() {
   return {};
 }
 
+std::string fmt_probe(std::size_t images, std::size_t failing) {
+  return "data-probe=\"" + std::to_string(images) + "/" + std::to_string(images) + "/" +
+         std::to_string(failing) + "\"";
+}
+
 TEST_F(ReportCli, HeadlessChromiumLoadsEveryImageAndShowsTheFailingTargets) {
   const std::string browser = chromium();
   if (browser.empty()) GTEST_SKIP() << "Chromium is not installed (scripts/setup.sh installs it)";
@@ -266,7 +359,8 @@ TEST_F(ReportCli, HeadlessChromiumLoadsEveryImageAndShowsTheFailingTargets) {
       page.rfind("</body>"),
       "<script>window.addEventListener('load',()=>{const i=[...document.images];"
       "document.body.setAttribute('data-probe',i.filter(x=>x.complete&&x.naturalWidth>0).length+'/'+i.length+"
-      "'/'+document.querySelectorAll('#failing-targets tbody tr').length);});</script>");
+      "'/'+document.querySelectorAll('#failing-targets tbody tr').length);"
+      "});</script>");
   std::ofstream(probe) << page;
   const std::string flags =
       "--headless --no-sandbox --disable-gpu --disable-background-networking "
@@ -278,8 +372,13 @@ TEST_F(ReportCli, HeadlessChromiumLoadsEveryImageAndShowsTheFailingTargets) {
   for (const auto& c : card_["cases"])
     for (const auto& t : c["targets"])
       failing += fails_gate(t["status"].get<std::string>()) ? 1 : 0;
-  EXPECT_THAT(dom.output, HasSubstr("data-probe=\"4/4/" + std::to_string(failing) + "\""))
-      << dom.output.substr(0, 3000);
+  std::size_t images = 0;
+  for (std::size_t at = html_.find("<img "); at != std::string::npos; at = html_.find("<img ", at + 1))
+    ++images;
+  EXPECT_EQ(images, 7u);  // tiny_scene: energy, sigma, velocity, decay, frame, animation; tiny_pairs: pairs
+  EXPECT_THAT(dom.output, HasSubstr(fmt_probe(images, failing))) << dom.output.substr(0, 3000);
+  // That the GIF plays is not checked here: headless Chromium's virtual time does not advance GIF
+  // animations; its frames are counted by gif_images() above.
   fs::remove(probe);
   // the screenshot, kept as the test's artefact (GB_BINARY_DIR/tests/report/report_screenshot.png)
   const char* bin = std::getenv("GB_BINARY_DIR");

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -786,9 +787,18 @@ MetricValue rms_log_energy(const RunData& run, const MetricArgs& args) {
       throw InputError(
           fmt::format("{}: against = \"reference\" needs reference = \"FILE.csv\" (time,E_T)", label));
     }
-    fits::Series ref = read_reference(args, path);
-    ct = std::move(ref.t);
-    cy = std::move(ref.y);
+    if (std::filesystem::is_directory(path)) {
+      // Another run folder (e.g. the same case run by another engine or model): its E_T/E0 from the same
+      // source, since its own impact.
+      const RunData other_run = load_run(path);
+      const EnergyCurve other = energy_curve(other_run, args.target());
+      ct = other.t;
+      cy = other.E_T;
+    } else {
+      fits::Series ref = read_reference(args, path);
+      ct = std::move(ref.t);
+      cy = std::move(ref.y);
+    }
   } else {
     core::TargetSpec other = args.target();
     other.source = against == "piv" ? TargetSource::piv : TargetSource::simulation;
@@ -959,26 +969,27 @@ std::vector<MetricInfo> energy_metrics() {
                  false,
                  std::nullopt}},
                naming_target(&rotational_fraction)});
-  m.push_back({"rms_log_energy",
-               "RMS of ln(E_T/E0) of this source minus that of another source or a reference curve",
-               both,
-               true,
-               false,
-               false,
-               {window_key("time since impact (default: after the impact, where both curves have data)"),
-                {"against",
-                 KeyKind::text,
-                 "the curve to compare with",
-                 {"piv", "simulation", "reference"},
-                 true,
-                 std::nullopt},
-                {"reference",
-                 KeyKind::text,
-                 "with against = \"reference\": a CSV time,E_T (target units, E_T/E0)",
-                 {},
-                 false,
-                 std::nullopt}},
-               naming_target(&rms_log_energy)});
+  m.push_back(
+      {"rms_log_energy",
+       "RMS of ln(E_T/E0) of this source minus that of another source or a reference curve",
+       both,
+       true,
+       false,
+       false,
+       {window_key("time since impact (default: after the impact, where both curves have data)"),
+        {"against",
+         KeyKind::text,
+         "the curve to compare with",
+         {"piv", "simulation", "reference"},
+         true,
+         std::nullopt},
+        {"reference",
+         KeyKind::text,
+         "with against = \"reference\": a CSV time,E_T (target units, E_T/E0), or another run's folder",
+         {},
+         false,
+         std::nullopt}},
+       naming_target(&rms_log_energy)});
   return m;
 }
 

@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <numeric>
@@ -85,10 +86,10 @@ KeySpec against_key() {
   return k;
 }
 KeySpec reference_key() {
-  return key(
-      "reference", KeyKind::text,
-      "reference sample for against = \"reference\": a CSV with header v or v,weight (v in units of v0, "
-      "'#' comments), relative to the case file");
+  return key("reference", KeyKind::text,
+             "reference sample for against = \"reference\": another run's folder, or a CSV with header v or "
+             "v,weight (v in units of v0, "
+             "'#' comments), relative to the case file");
 }
 
 // The samples a target reads, with what the scorecard shows about them.
@@ -438,7 +439,10 @@ MetricValue ks_velocity(const RunData& run, const MetricArgs& args) {
   const std::size_t B = resamples_of(args, false);
   const Input in = read_samples(run, args);
   Input other;
-  if (against == "reference") {
+  if (against == "reference" && std::filesystem::is_directory(reference)) {
+    // Another run folder: its samples from the same source at the same time since its own impact.
+    other = read_samples(load_run(reference), args, args.source());
+  } else if (against == "reference") {
     other.s = read_reference(args);
     rescale_weights(other.s, other.n_eff);
   } else {

@@ -178,4 +178,56 @@ TEST_F(Gate, BadInputExitsTwoNamingFileTargetAndKey) {
   EXPECT_THAT(r4.output, HasSubstr("missing.json: cannot open scorecard"));
 }
 
+// Two runs compared by their curves, as a cross-check of two models or engines does: a run against itself is
+// at distance 0 exactly, and against a run of a changed model it is not.
+TEST_F(Gate, TwoRunFoldersAreComparedByTheirEnergyCurvesAndVelocities) {
+  const std::string scene = R"(
+name = "small"
+[box]
+width = 60.0
+height = 40.0
+[initial.clusters]
+n = 12
+v0 = 1e-3
+gap = 0.5
+[model]
+A = 10.0
+[run]
+t_end = 3000.0
+observe_interval = 25.0
+frame_interval = 500.0
+)";
+  const auto c = write("small/case.toml", scene);
+  for (const auto& [dir, set] : {std::pair{"a", "model.A=10.0"}, std::pair{"b", "model.A=2.0"}}) {
+    const auto r = granbench(
+        "run " + gb::test::quoted(c.string(), "--out", (dir_ / dir).string(), "--quiet", "--set", set));
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  const auto against = write("against/case.toml", scene + R"(
+[[target]]
+metric = "rms_log_energy"
+against = "reference"
+reference = ")" + (dir_ / "a").string() + R"("
+expected = 0.0
+tolerance = 1e-3
+[[target]]
+metric = "ks_velocity"
+against = "reference"
+reference = ")" + (dir_ / "a").string() + R"("
+time = 2000.0
+expected = [0.0, 0.3]
+)");
+  const auto same = granbench("score " + gb::test::quoted((dir_ / "a").string(), "--case", against.string()));
+  EXPECT_EQ(same.status, 0) << same.output;
+  const auto card = read_json(dir_ / "a" / "scorecard.json");
+  EXPECT_EQ(card["cases"][0]["targets"][0]["value"], 0.0);
+  EXPECT_EQ(card["cases"][0]["targets"][1]["value"], 0.0);
+  const auto changed =
+      granbench("score " + gb::test::quoted((dir_ / "b").string(), "--case", against.string()));
+  EXPECT_EQ(changed.status, 1) << changed.output;
+  const auto moved = read_json(dir_ / "b" / "scorecard.json");
+  EXPECT_GT(moved["cases"][0]["targets"][0]["value"].get<double>(), 1e-3);
+  EXPECT_EQ(moved["cases"][0]["targets"][0]["status"], "fail");
+}
+
 }  // namespace

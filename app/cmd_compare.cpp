@@ -53,6 +53,7 @@ struct SuiteArgs {
   bool update_baseline = false;
   bool quiet = false;
   bool no_report = false;
+  bool rerun = false;
 };
 
 void add_suite_options(CLI::App* cmd, SuiteArgs& a) {
@@ -66,6 +67,9 @@ void add_suite_options(CLI::App* cmd, SuiteArgs& a) {
   cmd->add_option("--set", a.set, "override a key of every case, e.g. model.A=0.5 (repeatable)");
   cmd->add_flag("--quiet", a.quiet, "no progress lines");
   cmd->add_flag("--no-report", a.no_report, "do not write DIR/report/index.html (granbench report)");
+  cmd->add_flag(
+      "--rerun", a.rerun,
+      "run every case again (default: reuse a case's result in DIR when neither it nor the code changed)");
 }
 
 // Runs the suite; prints the table; returns the scorecard (written to DIR/scorecard.json).
@@ -76,6 +80,7 @@ compare::Scorecard run_suite_command(const SuiteArgs& a, const std::string& comm
   o.out = a.out;
   o.jobs = a.jobs;
   o.threads = a.threads;
+  o.resume = !a.rerun;
   o.variant = a.variant;
   o.set = a.set;
   o.executable = self_executable();

@@ -16,9 +16,12 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <thread>
+#include <variant>
 
 #include "compare/metric.hpp"
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 
 extern char** environ;
@@ -75,6 +78,47 @@ std::string summary(const compare::CaseScore& c) {
   for (const auto& [status, count] : n)
     s += fmt::format("{}{} {}", s.empty() ? "" : ", ", count, compare::to_string(status));
   return s.empty() ? "no targets" : s;
+}
+
+std::string file_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+// What a case's result is made from: the case as the suite runs it (resolved, with its thread count), the
+// files it reads (initial conditions, reference curves), and the executable. Two equal keys give
+// bit-identical results (a run is deterministic for a given thread count).
+std::string result_key(const core::Case& c, int threads, const std::string& executable_hash) {
+  core::Case run = c;
+  run.run.threads = threads;
+  std::string text = run.resolved_toml();
+  if (c.initial.source == core::InitialSource::csv) text += file_text(c.initial.csv_file);
+  for (const auto& t : c.targets) {
+    const auto it = t.keys.find("reference");
+    if (it == t.keys.end()) continue;
+    if (const auto* path = std::get_if<std::string>(&it->second.value);
+        path != nullptr && std::filesystem::is_regular_file(*path)) {
+      text += file_text(*path);
+    }
+  }
+  return fmt::format("case {} code {}\n", compare::fingerprint(text), executable_hash);
+}
+
+// The earlier result in `dir` when it was made from `key` and is complete.
+std::optional<compare::CaseScore> earlier_result(const std::filesystem::path& dir, const std::string& key) {
+  if (!std::filesystem::exists(dir / ".suite-key") || file_text(dir / ".suite-key") != key)
+    return std::nullopt;
+  try {
+    auto card = compare::read_scorecard(dir / "scorecard.json");
+    if (card.cases.size() != 1 || !card.cases.front().error.empty() || card.cases.front().interrupted) {
+      return std::nullopt;
+    }
+    return std::move(card.cases.front());
+  } catch (const Error&) {
+    return std::nullopt;  // unreadable: run it again
+  }
 }
 
 }  // namespace
@@ -137,16 +181,18 @@ SuiteResult run_suite(const SuiteOptions& o) {
   result.card.provenance.jobs = jobs;
   std::vector<std::optional<compare::CaseScore>> scores(cases.size());
   std::vector<Job> running;
-  std::size_t next = 0, done = 0;
+  std::size_t next = 0, done = 0, ran = 0;
   double finished_seconds = 0.0;
+  const std::string executable_hash = compare::fingerprint(file_text(o.executable));
+  std::vector<std::string> keys(cases.size());
   const auto start = clock::now();
   bool stopping = false;
 
   const auto status_line = [&](const std::string& event) {
     const std::size_t queued = cases.size() - next;
     std::string eta = "";
-    if (done > 0) {
-      const double per_case = finished_seconds / static_cast<double>(done);
+    if (ran > 0) {
+      const double per_case = finished_seconds / static_cast<double>(ran);
       const double left = per_case * static_cast<double>(queued + running.size()) / jobs;
       eta = fmt::format(", ETA {:.0f} s", left);
     }
@@ -163,8 +209,20 @@ SuiteResult run_suite(const SuiteOptions& o) {
     while (!stopping && static_cast<int>(running.size()) < jobs && next < cases.size()) {
       const auto& c = cases[next];
       const auto dir = o.out / c.name;
+      keys[next] = result_key(c, threads, executable_hash);
+      if (o.resume) {
+        if (auto earlier = earlier_result(dir, keys[next])) {
+          status_line(fmt::format("{} ({}): up to date, not rerun ({}; --rerun runs it again)", c.name,
+                                  c.variant, summary(*earlier)));
+          scores[next] = std::move(*earlier);
+          ++next;
+          ++done;
+          continue;
+        }
+      }
       std::filesystem::create_directories(dir);
       std::filesystem::remove(dir / "scorecard.json");
+      std::filesystem::remove(dir / ".suite-key");
       std::vector<std::string> argv = {
           o.executable.string(), "pipeline", o.cases[next].string(), "--out",     dir.string(),
           "--variant",           o.variant,  "--fallback-to-full",   "--threads", std::to_string(threads)};
@@ -204,11 +262,14 @@ SuiteResult run_suite(const SuiteOptions& o) {
     const auto dir = o.out / c.name;
     const double seconds = std::chrono::duration<double>(clock::now() - job.started).count();
     finished_seconds += seconds;
+    ++ran;
     const int code = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
     compare::CaseScore score;
     if ((code == 0 || code == 1) && std::filesystem::exists(dir / "scorecard.json")) {
       auto card = compare::read_scorecard(dir / "scorecard.json");
       if (card.cases.size() == 1) score = std::move(card.cases.front());
+      if (!score.name.empty() && !score.interrupted)
+        core::write_text_atomically(dir / ".suite-key", keys[job.index]);
     }
     if (score.name.empty()) {
       score.name = c.name;

@@ -27,6 +27,9 @@ struct SuiteOptions {
   std::string variant = "ci";                // cases without it run as written ("full")
   std::vector<std::string> set;              // --set overrides for every case
   std::filesystem::path executable;          // the granbench command that runs one case (`pipeline`)
+  // Reuse a case's scorecard from an earlier suite into the same DIR when neither the case as run (resolved,
+  // with the files it reads) nor the executable has changed since; false: run every case again.
+  bool resume = true;
   const std::atomic<bool>* stop =
       nullptr;  // set (SIGINT): running cases are interrupted, queued ones dropped
   std::function<void(const std::string&)> progress;  // one line per event (case started, done)
@@ -37,7 +40,8 @@ struct SuiteResult {
   bool interrupted = false;
 };
 
-// Loads and checks every case first (bad input is found before anything runs), then runs them. Writes
+// Loads and checks every case first (bad input is found before anything runs), then runs them (or reuses
+// their earlier results, see `resume`: DIR/<case>/.suite-key holds what a result was made from). Writes
 // DIR/scorecard.json (atomically) at the end, and also when interrupted (the cases done so far).
 SuiteResult run_suite(const SuiteOptions& options);
 

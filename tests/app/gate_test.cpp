@@ -151,6 +151,28 @@ TEST_F(Gate, ScoreRescoresARunFolderAndTheSuiteWritesOneScorecard) {
   EXPECT_EQ(rescored["cases"][0]["targets"][0]["value"], card["cases"][0]["targets"][0]["value"]);
 }
 
+TEST_F(Gate, ASuiteReusesWhatDidNotChangeAndRerunsWhatDid) {
+  const auto c = write("pairs/case.toml", pairs_case);
+  const auto out = (dir_ / "s").string();
+  const auto first = granbench("suite " + gb::test::quoted(c.string(), "--out", out, "--no-report"));
+  ASSERT_EQ(first.status, 0) << first.output;
+  EXPECT_THAT(first.output, Not(HasSubstr("up to date")));
+  const auto card = read_json(dir_ / "s" / "scorecard.json");
+  const auto again = granbench("suite " + gb::test::quoted(c.string(), "--out", out, "--no-report"));
+  EXPECT_EQ(again.status, 0) << again.output;
+  EXPECT_THAT(again.output, HasSubstr("pairs (full): up to date, not rerun"));
+  EXPECT_EQ(read_json(dir_ / "s" / "scorecard.json")["cases"][0]["targets"], card["cases"][0]["targets"]);
+  // A changed case is run again, and so is every case with --rerun.
+  write("pairs/case.toml", replaced(pairs_case, "seed = 7", "seed = 8"));
+  const auto changed = granbench("suite " + gb::test::quoted(c.string(), "--out", out, "--no-report"));
+  EXPECT_THAT(changed.output, Not(HasSubstr("up to date")));
+  const auto forced =
+      granbench("suite " + gb::test::quoted(c.string(), "--out", out, "--no-report", "--rerun"));
+  EXPECT_THAT(forced.output, Not(HasSubstr("up to date")));
+  const auto cached = granbench("suite " + gb::test::quoted(c.string(), "--out", out, "--no-report"));
+  EXPECT_THAT(cached.output, HasSubstr("up to date"));
+}
+
 TEST_F(Gate, BadInputExitsTwoNamingFileTargetAndKey) {
   const auto unknown = write("u/case.toml", replaced(pairs_case, "pair_head_on_eps_n", "pair_head_on_epsn"));
   const auto r1 = granbench("gate " + gb::test::quoted(unknown.string(), "--out", (dir_ / "o").string()));

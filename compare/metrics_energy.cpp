@@ -649,6 +649,7 @@ MetricValue late_decay_gamma(const RunData& run, const MetricArgs& args) {
                {"stat", fit.exponent.stat},
                {"sys", fit.exponent.sys},
                {"from_t_jam", from_t_jam},
+               {"prefactor", fit.prefactor.value},  // K of E_T/E0 = K (t - t_jam)^-gamma, for drawing the fit
                {"dropped_zero_energy", static_cast<double>(dropped)}};
   return v;
 }

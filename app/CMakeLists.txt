@@ -5,5 +5,8 @@ set(GB_APP_LIBS gb::core gb::sim gb::piv gb::fits gb::compare gb::pipeline gb::r
 
 add_executable(granbench ${GB_APP_SOURCES})
 target_link_libraries(granbench PRIVATE ${GB_APP_LIBS} CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+# CLI11 and nlohmann/json are header-only and large: compiled once for all the subcommands' files.
+target_precompile_headers(granbench PRIVATE <CLI/CLI.hpp> <fmt/format.h> <nlohmann/json.hpp> <filesystem> <string>
+                          <vector>)
 gb_warnings(granbench)
 gb_sanitize(granbench)

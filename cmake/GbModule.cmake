@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 # gb_add_module(name SOURCES ... [DEPS ...] [PRIVATE_DEPS ...]) -> target gb_<name>, alias gb::<name>
-# gb_add_test(name SOURCES ... [LIBS ...] [LABELS ...])         -> GoogleTest executable, tests discovered by CTest
+# gb_add_test(name SOURCES ... [LIBS ...] [LABELS ...] [WHOLE])  -> GoogleTest executable, tests discovered by CTest
+#   (WHOLE: one CTest test for the whole executable, so that a SetUpTestSuite runs once, not once per test)
 
 function(gb_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -12,8 +13,9 @@ endfunction()
 
 function(gb_sanitize target)
   if(GB_SANITIZE)
+    # -g1: line tables for the sanitizers' stack traces, at a fraction of full debug info's compile time.
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                             -fno-sanitize-recover=undefined)
+                                             -fno-sanitize-recover=undefined -g1)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
 endfunction()
@@ -32,15 +34,28 @@ function(gb_add_module name)
 endfunction()
 
 function(gb_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "WHOLE" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
+  list(LENGTH T_SOURCES n_sources)
+  if(n_sources GREATER 2)  # GoogleTest's headers compiled once per test executable of several files
+    target_precompile_headers(${name} PRIVATE <gtest/gtest.h> <gmock/gmock.h>)
+  endif()
+  if(CMAKE_BUILD_TYPE STREQUAL "Release")
+    # The test bodies (GoogleTest macros, setup) gain nothing from -O3 and take twice as long to compile with
+    # it; the code under test is the libraries', built -O3.
+    target_compile_options(${name} PRIVATE -O1)
+  endif()
   gb_warnings(${name})
   gb_sanitize(${name})
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}"
-                       ENVIRONMENT "GB_SOURCE_DIR=${PROJECT_SOURCE_DIR};GB_BINARY_DIR=${PROJECT_BINARY_DIR}"
-                       DISCOVERY_TIMEOUT 60)
+  set(env "GB_SOURCE_DIR=${PROJECT_SOURCE_DIR};GB_BINARY_DIR=${PROJECT_BINARY_DIR}")
+  if(T_WHOLE)
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}" ENVIRONMENT "${env}")
+  else()
+    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" ENVIRONMENT "${env}" DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()

@@ -6,8 +6,10 @@ gb_add_module(fits
   PRIVATE_DEPS GSL::gsl)
 
 # Benchmark: a fit with 1000 bootstrap resamples of a 10,000-point series (docs/fits.md).
-find_package(benchmark QUIET)
-if(TARGET benchmark::benchmark)
+if(GB_BUILD_BENCH)
+  find_package(benchmark QUIET)
+endif()
+if(GB_BUILD_BENCH AND TARGET benchmark::benchmark)
   add_executable(bench_fits ${PROJECT_SOURCE_DIR}/bench/fits_bench.cpp)
   target_link_libraries(bench_fits PRIVATE gb::fits GSL::gsl benchmark::benchmark)
   gb_warnings(bench_fits)

@@ -9,8 +9,10 @@ gb_add_module(piv
 # 16 px window at radius 4), so that one file is built at -O2.
 set_source_files_properties(correlate.cpp PROPERTIES COMPILE_OPTIONS "-O2")
 
-find_package(benchmark QUIET)
-if(TARGET benchmark::benchmark)
+if(GB_BUILD_BENCH)
+  find_package(benchmark QUIET)
+endif()
+if(GB_BUILD_BENCH AND TARGET benchmark::benchmark)
   add_executable(bench_piv ${PROJECT_SOURCE_DIR}/bench/piv_bench.cpp)
   target_link_libraries(bench_piv PRIVATE gb::piv ${OpenCV_LIBS} benchmark::benchmark)
   gb_warnings(bench_piv)

@@ -10,6 +10,7 @@
 
 #include "core/trajectory.hpp"
 #include "tests/common/run_cli.hpp"
+#include "tests/common/temp_dir.hpp"
 
 namespace {
 
@@ -18,21 +19,9 @@ using testing::HasSubstr;
 using gb::test::granbench;
 using gb::test::run_command;
 
-class Cli : public testing::Test {
+class Cli : public gb::test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("gb_cli_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::filesystem::path write(const std::string& name, const std::string& text) {
-    const auto p = dir_ / name;
-    std::ofstream(p) << text;
-    return p;
-  }
-  std::filesystem::path dir_;
+  Cli() : TempDirTest("gb_cli_") {}
 };
 
 const std::string small_case = R"(

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "tests/common/run_cli.hpp"
+#include "tests/common/temp_dir.hpp"
 
 namespace {
 
@@ -19,26 +20,13 @@ using testing::Not;
 
 using gb::test::granbench;
 
-class Gate : public testing::Test {
+class Gate : public gb::test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("gb_gate_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::filesystem::path write(const std::string& name, const std::string& text) {
-    const auto p = dir_ / name;
-    std::filesystem::create_directories(p.parent_path());
-    std::ofstream(p) << text;
-    return p;
-  }
+  Gate() : TempDirTest("gb_gate_") {}
   static nlohmann::json read_json(const std::filesystem::path& p) {
     std::ifstream in(p);
     return nlohmann::json::parse(in);
   }
-  std::filesystem::path dir_;
 };
 
 // Paper Sec. IV A: collisions of two disks at 30-80 cm/s. With the paper's A = 10 the head-on eps_n is about

@@ -3,8 +3,9 @@
 # suite it runs, with the HTML checker and a headless browser when they are installed (e2e).
 gb_add_test(report_tests SOURCES page_test.cpp figures_test.cpp film_decay_test.cpp LIBS gb::report gb::compare gb::core fmt::fmt)
 if(TARGET granbench)
+  # WHOLE: its tests share one suite run (SetUpTestSuite), made once.
   gb_add_test(report_cli_tests SOURCES report_cli_test.cpp LIBS gb::core fmt::fmt nlohmann_json::nlohmann_json
-              LABELS e2e)
+              LABELS e2e WHOLE)
   target_compile_definitions(report_cli_tests PRIVATE GB_EXE="$<TARGET_FILE:granbench>")
   add_dependencies(report_cli_tests granbench)
 endif()

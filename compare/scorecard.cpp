@@ -139,25 +139,8 @@ Tally tally(const Scorecard& card) {
   Tally t;
   for (const auto& c : card.cases) {
     if (!c.error.empty() || c.interrupted) ++t.case_errors;
-    for (const auto& ts : c.targets) {
-      switch (ts.score.status) {
-        case Status::pass:
-          ++t.pass;
-          break;
-        case Status::fail:
-          ++t.fail;
-          break;
-        case Status::known_finding:
-          ++t.known_finding;
-          break;
-        case Status::unexpected_pass:
-          ++t.unexpected_pass;
-          break;
-        case Status::error:
-          ++t.error;
-          break;
-      }
-    }
+    for (const auto& ts : c.targets)
+      ++t.of(ts.score.status);
   }
   return t;
 }

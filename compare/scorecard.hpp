@@ -56,6 +56,21 @@ struct Scorecard {
 struct Tally {
   int pass = 0, fail = 0, known_finding = 0, unexpected_pass = 0, error = 0;
   int case_errors = 0;  // cases that could not be run or scored
+  int& of(Status s) {
+    switch (s) {
+      case Status::pass:
+        return pass;
+      case Status::fail:
+        return fail;
+      case Status::known_finding:
+        return known_finding;
+      case Status::unexpected_pass:
+        return unexpected_pass;
+      case Status::error:
+        break;
+    }
+    return error;
+  }
   int total() const { return pass + fail + known_finding + unexpected_pass + error; }
   int gate_failures() const { return fail + unexpected_pass + error + case_errors; }
 };

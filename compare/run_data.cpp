@@ -98,65 +98,6 @@ SimData read_simulation(const fs::path& file, const core::Case& c) {
   return s;
 }
 
-PivData read_piv(const fs::path& file, const core::Case& c) {
-  core::h5::quiet_errors();
-  const auto h = core::h5::open_file(file);
-  const hid_t root = h.get();
-  for (const char* name : {"series/time", "series/energy", "fields/u", "fields/v", "fields/mass"}) {
-    if (!core::h5::exists(root, name)) throw InputError(fmt::format("{}: no /{}", file.string(), name));
-  }
-  PivData p;
-  p.t = core::h5::read_doubles(root, "series/time").data;
-  p.energy = core::h5::read_doubles(root, "series/energy").data;
-  if (p.energy.size() != p.t.size()) {
-    throw InputError(fmt::format("{}: /series/energy has {} pairs, /series/time {}", file.string(),
-                                 p.energy.size(), p.t.size()));
-  }
-  const auto dims = core::h5::dataset_dims(root, "fields/u");
-  for (const char* name : {"fields/v", "fields/mass"}) {
-    if (core::h5::dataset_dims(root, name) != dims) {
-      throw InputError(fmt::format("{}: /{} and /fields/u differ in shape", file.string(), name));
-    }
-  }
-  if (dims.size() != 3 || dims[0] != p.t.size()) {
-    throw InputError(
-        fmt::format("{}: /fields/u must be [pair][row][col] with {} pairs", file.string(), p.t.size()));
-  }
-  // The frame interval: the spacing of the pairs' midpoints (the median, robust to one dropped frame), or
-  // with a single pair the case's frame interval.
-  if (p.t.size() >= 2) {
-    std::vector<double> d(p.t.size() - 1);
-    for (std::size_t k = 0; k + 1 < p.t.size(); ++k)
-      d[k] = p.t[k + 1] - p.t[k];
-    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-    p.frame_interval = d[d.size() / 2];
-  } else {
-    p.frame_interval = c.run.frame_interval * c.units.tau_s();
-  }
-  // Valid vectors only: flag 0 when /fields/flag is there (outliers keep a vector in /fields but are flagged,
-  // docs/piv.md; the PIV's own P(v) uses the same selection), with mass and finite u, v.
-  const bool has_flag =
-      core::h5::exists(root, "fields/flag") && core::h5::dataset_dims(root, "fields/flag") == dims;
-  p.fields.reserve(p.t.size());
-  for (hsize_t k = 0; k < dims[0]; ++k) {
-    const auto u = core::h5::read_row(root, "fields/u", k);
-    const auto v = core::h5::read_row(root, "fields/v", k);
-    const auto m = core::h5::read_row(root, "fields/mass", k);
-    const auto flag = has_flag ? core::h5::read_row(root, "fields/flag", k) : std::vector<double>();
-    PivField f;
-    f.t = p.t[k];
-    for (std::size_t i = 0; i < u.size(); ++i) {
-      if (!(m[i] > 0.0) || !std::isfinite(u[i]) || !std::isfinite(v[i])) continue;
-      if (has_flag && flag[i] != 0.0) continue;
-      f.u.push_back(u[i]);
-      f.v.push_back(v[i]);
-      f.mass.push_back(m[i]);
-    }
-    p.fields.push_back(std::move(f));
-  }
-  return p;
-}
-
 constexpr std::array<std::string_view, 12> pairs_columns = {
     "kind",      "speed",     "impact",   "energy_ratio", "eps_n",    "eps_t",
     "px_before", "py_before", "px_after", "py_after",     "L_before", "L_after"};
@@ -246,6 +187,83 @@ std::vector<PairRecord> read_pairs(const fs::path& file) {
 
 }  // namespace
 
+PivData read_piv(const std::filesystem::path& file, double single_pair_interval_s) {
+  core::h5::quiet_errors();
+  const auto h = core::h5::open_file(file);
+  const hid_t root = h.get();
+  for (const char* name : {"series/time", "fields/u", "fields/v", "fields/mass"}) {
+    if (!core::h5::exists(root, name)) throw InputError(fmt::format("{}: no /{}", file.string(), name));
+  }
+  PivData p;
+  p.t = core::h5::read_doubles(root, "series/time").data;
+  if (core::h5::exists(root, "series/energy")) {
+    p.energy = core::h5::read_doubles(root, "series/energy").data;
+    if (p.energy.size() != p.t.size()) {
+      throw InputError(fmt::format("{}: /series/energy has {} pairs, /series/time {}", file.string(),
+                                   p.energy.size(), p.t.size()));
+    }
+  }
+  const auto dims = core::h5::dataset_dims(root, "fields/u");
+  for (const char* name : {"fields/v", "fields/mass"}) {
+    if (core::h5::dataset_dims(root, name) != dims) {
+      throw InputError(fmt::format("{}: /{} and /fields/u differ in shape", file.string(), name));
+    }
+  }
+  if (dims.size() != 3 || dims[0] != p.t.size()) {
+    throw InputError(
+        fmt::format("{}: /fields/u must be [pair][row][col] with {} pairs", file.string(), p.t.size()));
+  }
+  std::vector<double> gx, gy;  // the windows' centres, when the file has its grid
+  if (core::h5::exists(root, "grid/x") && core::h5::exists(root, "grid/y")) {
+    gx = core::h5::read_doubles(root, "grid/x").data;
+    gy = core::h5::read_doubles(root, "grid/y").data;
+    if (gy.size() != dims[1] || gx.size() != dims[2]) {
+      throw InputError(fmt::format("{}: /fields/u is not [pair][row][col] of /series/time, /grid/y, /grid/x",
+                                   file.string()));
+    }
+    p.grid_step = gx.size() > 1 ? std::abs(gx[1] - gx[0]) : (gy.size() > 1 ? std::abs(gy[1] - gy[0]) : 0.0);
+  }
+  // The frame interval: the spacing of the pairs' midpoints (the median, robust to one dropped frame), or
+  // with a single pair the one given.
+  if (p.t.size() >= 2) {
+    std::vector<double> d(p.t.size() - 1);
+    for (std::size_t k = 0; k + 1 < p.t.size(); ++k)
+      d[k] = p.t[k + 1] - p.t[k];
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+    p.frame_interval = d[d.size() / 2];
+  } else {
+    p.frame_interval = single_pair_interval_s;
+  }
+  // Valid vectors only: flag 0 when /fields/flag is there (outliers keep a vector in /fields but are flagged,
+  // docs/piv.md; the PIV's own P(v) uses the same selection), with mass and finite u, v.
+  const bool has_flag =
+      core::h5::exists(root, "fields/flag") && core::h5::dataset_dims(root, "fields/flag") == dims;
+  const auto cols = static_cast<std::size_t>(dims[2]);
+  p.fields.reserve(p.t.size());
+  for (hsize_t k = 0; k < dims[0]; ++k) {
+    const auto u = core::h5::read_row(root, "fields/u", k);
+    const auto v = core::h5::read_row(root, "fields/v", k);
+    const auto m = core::h5::read_row(root, "fields/mass", k);
+    const auto flag = has_flag ? core::h5::read_row(root, "fields/flag", k) : std::vector<double>();
+    PivField f;
+    f.t = p.t[k];
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      if (!(m[i] > 0.0) || !std::isfinite(u[i]) || !std::isfinite(v[i])) continue;
+      if (has_flag && flag[i] != 0.0) continue;
+      f.u.push_back(u[i]);
+      f.v.push_back(v[i]);
+      f.mass.push_back(m[i]);
+      if (gx.empty()) continue;
+      f.col.push_back(i % cols);
+      f.row.push_back(i / cols);
+      f.x.push_back(gx[i % cols]);
+      f.y.push_back(gy[i / cols]);
+    }
+    p.fields.push_back(std::move(f));
+  }
+  return p;
+}
+
 RunData load_run(const fs::path& dir, const std::optional<fs::path>& case_file,
                  const core::CaseOptions& case_options) {
   const bool has_trajectory = fs::exists(dir / "trajectory.h5");
@@ -258,7 +276,11 @@ RunData load_run(const fs::path& dir, const std::optional<fs::path>& case_file,
   run.dir = dir;
   run.resolved = read_case(dir, case_file, case_options, has_trajectory);
   if (has_trajectory) run.sim = read_simulation(dir / "trajectory.h5", run.resolved);
-  if (fs::exists(dir / "piv.h5")) run.piv = read_piv(dir / "piv.h5", run.resolved);
+  if (fs::exists(dir / "piv.h5")) {
+    run.piv = read_piv(dir / "piv.h5", run.resolved.run.frame_interval * run.resolved.units.tau_s());
+    if (run.piv->energy.empty())
+      throw InputError(fmt::format("{}: no /series/energy", (dir / "piv.h5").string()));
+  }
   if (has_pairs) run.pairs = read_pairs(dir / "pairs.csv");
   if (run.resolved.is_pairs() && !has_pairs) {
     throw InputError(

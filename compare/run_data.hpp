@@ -36,16 +36,24 @@ struct SimData {
 
 // One PIV frame pair of piv.h5: every window with mass and a valid vector. Physical units of the camera.
 struct PivField {
-  double t = 0.0;                  // s, the midpoint of the pair
-  std::vector<double> u, v, mass;  // cm/s (x right, y up), white pixels of the window
+  double t = 0.0;                     // s, the midpoint of the pair
+  std::vector<double> u, v, mass;     // cm/s (x right, y up), white pixels of the window
+  std::vector<double> x, y;           // cm, the window's centre (/grid/x, /grid/y); empty without a grid
+  std::vector<std::size_t> col, row;  // the window's column and row in the grid; empty without a grid
 };
 
 struct PivData {
   std::vector<double> t;         // s, midpoints of the frame pairs
   std::vector<double> energy;    // E_T, m_disk cm^2/s^2 (piv.h5 /series/energy)
   double frame_interval = 0.0;   // s
+  double grid_step = 0.0;        // cm, the spacing of the windows (0 without a grid)
   std::vector<PivField> fields;  // one per pair, same order as t
 };
+
+// piv.h5's series and valid windows (mass > 0, finite u and v, flag 0 where flags exist). /series/energy and
+// /grid are read when present (`energy`, the fields' x, y empty otherwise); `single_pair_interval_s` is the
+// frame interval when the file holds one pair. Throws InputError naming the file and the dataset.
+PivData read_piv(const std::filesystem::path& file, double single_pair_interval_s);
 
 // One isolated two-disk collision of a [pairs] case (pairs.csv), reduced units; momenta and angular momentum
 // (about the pair's centre of mass, spin included) before and after the contact.

@@ -70,6 +70,8 @@ struct PivVectors {
   std::vector<double> x, y, u, v;
   std::vector<std::size_t> col, row;  // the window's column and row in /grid
 };
+PivVectors piv_vectors(const compare::PivData& piv, double time_s);
+// The same from a piv.h5 file (compare::read_piv).
 PivVectors read_piv_vectors(const std::filesystem::path& file, double time_s);
 
 // Fig. 5 ("frame": disks coloured by |v|/v0 at half of t_jam since the impact — t_jam as case_t_jam gives

@@ -3,7 +3,7 @@
 // their speed and the PIV vectors over them, at a time inside the front (half of t_jam since the impact); and
 // the collision as a short animated GIF, coloured by speed, that plays in any browser. The disks are the
 // simulation's frames (trajectory.h5, through compare::load_run); the PIV vectors are piv.h5's valid windows
-// (docs/piv.md), read here with their positions /grid/x, /grid/y, which compare::PivField does not keep.
+// at their positions (compare::PivField, docs/piv.md).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -22,52 +22,29 @@ namespace gb::report {
 namespace fs = std::filesystem;
 using namespace detail;
 
-PivVectors read_piv_vectors(const fs::path& file, double time_s) {
-  core::h5::quiet_errors();
-  const auto h = core::h5::open_file(file);
-  const hid_t root = h.get();
-  for (const char* name : {"grid/x", "grid/y", "series/time", "fields/u", "fields/v", "fields/mass"}) {
-    if (!core::h5::exists(root, name)) throw InputError(fmt::format("{}: no /{}", file.string(), name));
-  }
-  const auto gx = core::h5::read_doubles(root, "grid/x").data;
-  const auto gy = core::h5::read_doubles(root, "grid/y").data;
-  const auto times = core::h5::read_doubles(root, "series/time").data;
-  const auto dims = core::h5::dataset_dims(root, "fields/u");
-  if (dims.size() != 3 || dims[0] != times.size() || dims[1] != gy.size() || dims[2] != gx.size() ||
-      times.empty()) {
-    throw InputError(fmt::format("{}: /fields/u is not [pair][row][col] of /series/time, /grid/y, /grid/x",
-                                 file.string()));
-  }
+PivVectors piv_vectors(const compare::PivData& piv, double time_s) {
+  if (piv.fields.empty()) throw InputError("the PIV holds no frame pair");
   std::size_t k = 0;
-  for (std::size_t i = 1; i < times.size(); ++i) {
-    if (std::abs(times[i] - time_s) < std::abs(times[k] - time_s)) k = i;
+  for (std::size_t i = 1; i < piv.fields.size(); ++i) {
+    if (std::abs(piv.fields[i].t - time_s) < std::abs(piv.fields[k].t - time_s)) k = i;
   }
+  const compare::PivField& f = piv.fields[k];
+  if (f.x.size() != f.u.size()) throw InputError("piv.h5 has no /grid: the windows' positions are unknown");
   PivVectors p;
   p.pair = k;
-  p.t = times[k];
-  p.step = gx.size() > 1 ? std::abs(gx[1] - gx[0]) : (gy.size() > 1 ? std::abs(gy[1] - gy[0]) : 0.0);
-  const auto row = static_cast<hsize_t>(k);
-  const auto u = core::h5::read_row(root, "fields/u", row);
-  const auto v = core::h5::read_row(root, "fields/v", row);
-  const auto m = core::h5::read_row(root, "fields/mass", row);
-  const bool has_flag =
-      core::h5::exists(root, "fields/flag") && core::h5::dataset_dims(root, "fields/flag") == dims;
-  const auto flag = has_flag ? core::h5::read_row(root, "fields/flag", row) : std::vector<double>();
-  // The windows compare scores (compare/run_data.cpp): mass > 0, finite u and v, flag 0 when flags exist.
-  for (std::size_t r = 0; r < gy.size(); ++r) {
-    for (std::size_t c = 0; c < gx.size(); ++c) {
-      const std::size_t i = r * gx.size() + c;
-      if (!(m[i] > 0.0) || !std::isfinite(u[i]) || !std::isfinite(v[i])) continue;
-      if (has_flag && flag[i] != 0.0) continue;
-      p.x.push_back(gx[c]);
-      p.y.push_back(gy[r]);
-      p.u.push_back(u[i]);
-      p.v.push_back(v[i]);
-      p.col.push_back(c);
-      p.row.push_back(r);
-    }
-  }
+  p.t = f.t;
+  p.step = piv.grid_step;
+  p.x = f.x;
+  p.y = f.y;
+  p.u = f.u;
+  p.v = f.v;
+  p.col = f.col;
+  p.row = f.row;
   return p;
+}
+
+PivVectors read_piv_vectors(const fs::path& file, double time_s) {
+  return piv_vectors(compare::read_piv(file, 0.0), time_s);
 }
 
 namespace {
@@ -170,15 +147,13 @@ void film_figures(const compare::RunData& run, core::Units::System units, double
     }
     std::optional<PivVectors> piv;
     std::string piv_note;
-    if (run.piv && fs::exists(run.dir / "piv.h5")) {
+    if (run.piv) {
       try {
-        piv = read_piv_vectors(run.dir / "piv.h5", wanted * run.resolved.units.tau_s());
+        piv = piv_vectors(*run.piv, wanted * run.resolved.units.tau_s());
         wanted = piv->t / run.resolved.units.tau_s();  // the frame nearest the pair's midpoint
       } catch (const Error& e) {
         piv_note = fmt::format("PIV vectors not drawn: {}", e.what());
       }
-    } else if (run.piv) {
-      piv_note = "PIV vectors not drawn: no piv.h5 in the run folder to read the windows' positions from";
     }
     const std::size_t k = nearest_frame(sim, wanted);
     const auto& frame = sim.frames[k];

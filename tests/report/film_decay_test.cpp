@@ -294,8 +294,7 @@ TEST(ReportFilm, TheFrameAtHalfTJamHoldsTheDisksSpeedsAndThePivVectorsOverV0) {
   const auto dir = fresh_dir("frame");
   run.dir = dir;
   write_piv(dir / "piv.h5");
-  run.piv = compare::PivData{};  // present: film_figures reads the windows' positions from run.dir/piv.h5
-  run.piv->t = {0.01, 0.02, 0.03};
+  run.piv = compare::read_piv(dir / "piv.h5", 0.0);  // as load_run reads it, the windows' positions included
   const double tau = run.resolved.units.tau_s();
   const double v0_cm_s = 48.0;
   // half of t_jam: the frame at 5000 tau since the impact is wanted; PIV pair nearest is at 0.01 s = 3750

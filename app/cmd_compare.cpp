@@ -139,7 +139,7 @@ void add_compare_commands(CLI::App& app, int& status, int argc, char** argv) {
     cmd->add_option("--threads", a->threads, "threads of the simulation (default: the case's run.threads)");
     cmd->add_option("--set", a->set, "override a key, e.g. model.A=0.5 (repeatable)");
     cmd->callback([a, command, &status] {
-      core::CaseOptions co{a->variant, a->fallback, a->set};
+      core::CaseOptions co{a->variant, a->fallback, a->set, {}};
       const auto c = core::load_case(a->case_file, co);
       const std::filesystem::path out =
           a->out.empty() ? std::filesystem::path("run") / c.name : std::filesystem::path(a->out);
@@ -147,6 +147,8 @@ void add_compare_commands(CLI::App& app, int& status, int argc, char** argv) {
       control.threads = a->threads;
       control.stop = &catch_interrupts();
       control.log = [](const std::string& line) { fmt::print("  {}\n", line); };
+      control.executable = self_executable();
+      control.case_options = co;
       auto r = pipeline::run_pipeline(c, out, control);
       compare::Scorecard card;
       card.provenance = compare::make_provenance(command);

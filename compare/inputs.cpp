@@ -53,7 +53,17 @@ EnergyCurve simulation_curve(const RunData& run, const core::TargetSpec& target)
     throw InputError(fmt::format("{}: the simulation's observables have {} times but {} E_T and {} E_R rows",
                                  target.label(), obs.t.size(), obs.E_T.size(), obs.E_R.size()));
   }
-  const auto row = sim_impact_row(obs);
+  // A measured impact (an experiment's, carried to the model run from its measured state) is the case's;
+  // E0 is then read at the last observation at or before it.
+  const auto& measured = run.resolved.run.impact_time;
+  std::optional<std::size_t> row;
+  if (measured) {
+    row = 0;
+    for (std::size_t i = 0; i < obs.t.size() && obs.t[i] <= *measured; ++i)
+      row = i;
+  } else {
+    row = sim_impact_row(obs);
+  }
   if (!row) {
     throw InputError(fmt::format(
         "{}: no observation of the simulation has a contact ({} contact rows for {} times): no impact to "
@@ -62,7 +72,8 @@ EnergyCurve simulation_curve(const RunData& run, const core::TargetSpec& target)
   }
   const auto e_r = [&](std::size_t i) { return obs.E_R.empty() ? 0.0 : obs.E_R[i]; };
   EnergyCurve c;
-  const double t_impact = (*row == 0 && obs.contacts[0] > 0.0) ? 0.0 : obs.t[*row];
+  const double t_impact =
+      measured ? *measured : ((*row == 0 && obs.contacts[0] > 0.0) ? 0.0 : obs.t[*row]);
   c.E0 = obs.E_T[*row] + e_r(*row);
   if (!(c.E0 > 0.0) || !std::isfinite(c.E0)) {
     throw InputError(
@@ -97,7 +108,9 @@ EnergyCurve piv_curve(const RunData& run, const core::TargetSpec& target) {
   // The impact on the PIV's clock (s): the simulation's, when the run has one with a contact (the film is
   // rendered from the simulation's frames, on its clock), else the first pair 2 % below the first.
   std::optional<double> t_impact;
-  if (run.sim) {
+  if (run.resolved.run.impact_time) {
+    t_impact = *run.resolved.run.impact_time * tau_s;  // measured (an experiment's film)
+  } else if (run.sim) {
     if (const auto t_sim = sim_impact_time(run.sim->obs)) t_impact = *t_sim * tau_s;
   }
   if (!t_impact) {

@@ -53,6 +53,36 @@ std::string MetricArgs::text(const std::string& key) const {
   return it->second;
 }
 
+KeySpec reference_side_key() {
+  KeySpec k;
+  k.name = "reference_side";
+  k.kind = KeyKind::text;
+  k.doc = "an experiment case's side to compare with (\"experiment\", \"model\", ...), in place of reference";
+  return k;
+}
+
+KeySpec reference_source_key() {
+  KeySpec k;
+  k.name = "reference_source";
+  k.kind = KeyKind::text;
+  k.doc = "the other run's source: \"same\" as the target's, \"piv\" or \"simulation\"";
+  k.choices = {"same", "piv", "simulation"};
+  return k;
+}
+
+core::TargetSpec reference_target(const MetricArgs& args) {
+  if (!args.text("reference_side").empty()) {
+    throw InputError(fmt::format("{}: reference_side = \"{}\" names a side of an experiment case, and this "
+                                 "case has no sides",
+                                 args.target().label(), args.text("reference_side")));
+  }
+  core::TargetSpec t = args.target();
+  const std::string source = args.text("reference_source");
+  if (source == "piv") t.source = core::TargetSource::piv;
+  if (source == "simulation") t.source = core::TargetSource::simulation;
+  return t;
+}
+
 const std::vector<MetricInfo>& all_metrics() {
   static const std::vector<MetricInfo> metrics = gather();
   return metrics;

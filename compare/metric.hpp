@@ -94,6 +94,15 @@ std::vector<MetricInfo> velocity_metrics();      // tail_alpha, tail_kurtosis, t
 std::vector<MetricInfo> conservation_metrics();  // momentum_drift, angular_momentum_drift, piv_energy_ratio,
                                                  // pair_energy_ratio, pair_head_on_eps_n
 
+// The keys of a metric that compares with another run's folder (against = "reference"):
+//   reference_side    an experiment case's side to compare with (core::Case::sides()); the scorer
+//                     (compare/score.hpp) turns it into that side's folder as `reference`
+//   reference_source  which source of the other run: "same" (the target's), "piv" or "simulation"
+KeySpec reference_side_key();
+KeySpec reference_source_key();
+// The target as read from the other run: its source replaced by reference_source unless "same".
+core::TargetSpec reference_target(const MetricArgs& args);
+
 // Every metric, by name.
 const std::vector<MetricInfo>& all_metrics();
 

@@ -789,10 +789,10 @@ MetricValue rms_log_energy(const RunData& run, const MetricArgs& args) {
           fmt::format("{}: against = \"reference\" needs reference = \"FILE.csv\" (time,E_T)", label));
     }
     if (std::filesystem::is_directory(path)) {
-      // Another run folder (e.g. the same case run by another engine or model): its E_T/E0 from the same
-      // source, since its own impact.
+      // Another run folder (e.g. the same case run by another engine or model, or another side of an
+      // experiment): its E_T/E0 from the same source (or reference_source), since its own impact.
       const RunData other_run = load_run(path);
-      const EnergyCurve other = energy_curve(other_run, args.target());
+      const EnergyCurve other = energy_curve(other_run, reference_target(args));
       ct = other.t;
       cy = other.E_T;
     } else {
@@ -989,7 +989,9 @@ std::vector<MetricInfo> energy_metrics() {
          "with against = \"reference\": a CSV time,E_T (target units, E_T/E0), or another run's folder",
          {},
          false,
-         std::nullopt}},
+         std::nullopt},
+        reference_side_key(),
+        reference_source_key()},
        naming_target(&rms_log_energy)});
   return m;
 }

@@ -441,7 +441,7 @@ MetricValue ks_velocity(const RunData& run, const MetricArgs& args) {
   Input other;
   if (against == "reference" && std::filesystem::is_directory(reference)) {
     // Another run folder: its samples from the same source at the same time since its own impact.
-    other = read_samples(load_run(reference), args, args.source());
+    other = read_samples(load_run(reference), args, reference_target(args).source);
   } else if (against == "reference") {
     other.s = read_reference(args);
     rescale_weights(other.s, other.n_eff);
@@ -531,7 +531,8 @@ std::vector<MetricInfo> velocity_metrics() {
       info("ks_velocity",
            "two-sample Kolmogorov-Smirnov distance sup|F1 - F2| of one velocity component against the "
            "other source or a reference sample",
-           {time_key(), component_key(), against_key(), reference_key(),
+           {time_key(), component_key(), against_key(), reference_key(), reference_side_key(),
+            reference_source_key(),
             bootstrap_key("i.i.d. bootstrap resamples of both samples for the uncertainty (seed 1), >= 20")},
            ks_velocity));
   return all;

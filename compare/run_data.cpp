@@ -264,17 +264,15 @@ PivData read_piv(const std::filesystem::path& file, double single_pair_interval_
   return p;
 }
 
-RunData load_run(const fs::path& dir, const std::optional<fs::path>& case_file,
-                 const core::CaseOptions& case_options) {
-  const bool has_trajectory = fs::exists(dir / "trajectory.h5");
-  const bool has_pairs = fs::exists(dir / "pairs.csv");
-  if (!has_trajectory && !has_pairs) {
-    throw InputError(fmt::format(
-        "{}: not a run folder: no trajectory.h5 or pairs.csv (run `granbench run` first)", dir.string()));
-  }
+namespace {
+
+// The files of one run folder, read against its case.
+RunData load_folder(const fs::path& dir, core::Case resolved) {
   RunData run;
   run.dir = dir;
-  run.resolved = read_case(dir, case_file, case_options, has_trajectory);
+  run.resolved = std::move(resolved);
+  const bool has_trajectory = fs::exists(dir / "trajectory.h5");
+  const bool has_pairs = fs::exists(dir / "pairs.csv");
   if (has_trajectory) run.sim = read_simulation(dir / "trajectory.h5", run.resolved);
   if (fs::exists(dir / "piv.h5")) {
     run.piv = read_piv(dir / "piv.h5", run.resolved.run.frame_interval * run.resolved.units.tau_s());
@@ -289,6 +287,68 @@ RunData load_run(const fs::path& dir, const std::optional<fs::path>& case_file,
                     dir.string()));
   }
   return run;
+}
+
+// A side of an experiment's run folder: DIR/<side> with its case.toml as run.
+RunData load_side(const fs::path& dir, const std::string& side) {
+  const fs::path sd = dir / side;
+  if (!fs::exists(sd / "case.toml")) {
+    throw InputError(fmt::format("{}: the experiment's side \"{}\" is missing (no {}): run `granbench "
+                                 "pipeline` on the case first",
+                                 dir.string(), side, (sd / "case.toml").string()));
+  }
+  RunData r = load_folder(sd, core::load_case(sd / "case.toml"));
+  r.side = side;
+  if (!r.sim && !r.piv) {
+    throw InputError(
+        fmt::format("{}: the side \"{}\" has neither trajectory.h5 nor piv.h5", sd.string(), side));
+  }
+  if (fs::is_directory(sd / "ensemble")) {
+    std::vector<fs::path> members;
+    for (const auto& e : fs::directory_iterator(sd / "ensemble"))
+      if (e.is_directory() && fs::exists(e.path() / "trajectory.h5")) members.push_back(e.path());
+    std::sort(members.begin(), members.end());
+    for (const auto& m : members) {
+      RunData member = load_folder(m, core::load_case(m / "case.toml"));
+      member.side = side;
+      r.ensemble.push_back(std::move(member));
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+const RunData* RunData::find_side(const std::string& name) const {
+  for (const auto& s : sides)
+    if (s.side == name) return &s;
+  return nullptr;
+}
+
+RunData load_run(const fs::path& dir, const std::optional<fs::path>& case_file,
+                 const core::CaseOptions& case_options) {
+  const bool has_trajectory = fs::exists(dir / "trajectory.h5");
+  const bool has_pairs = fs::exists(dir / "pairs.csv");
+  const bool has_case = case_file.has_value() || fs::exists(dir / "case.toml");
+  if (!has_trajectory && !has_pairs && !has_case) {
+    throw InputError(fmt::format(
+        "{}: not a run folder: no trajectory.h5, pairs.csv or piv.h5 (run `granbench run` first)", dir.string()));
+  }
+  core::Case resolved = read_case(dir, case_file, case_options, has_trajectory);
+  if (resolved.is_experiment()) {
+    RunData run;
+    run.dir = dir;
+    for (const auto& side : resolved.sides())
+      run.sides.push_back(load_side(dir, side));
+    run.resolved = std::move(resolved);
+    return run;
+  }
+  if (!has_trajectory && !has_pairs && !fs::exists(dir / "piv.h5")) {
+    throw InputError(fmt::format(
+        "{}: not a run folder: no trajectory.h5, pairs.csv or piv.h5 (run `granbench run` first)",
+        dir.string()));
+  }
+  return load_folder(dir, std::move(resolved));
 }
 
 }  // namespace gb::compare

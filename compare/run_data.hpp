@@ -73,9 +73,17 @@ struct RunData {
   std::optional<SimData> sim;
   std::optional<PivData> piv;
   std::vector<PairRecord> pairs;  // [pairs] cases only
+  // An experiment case ([experiment]): one run per side (core::Case::sides(), in that order), each loaded
+  // from DIR/<side> with its own case as run; the model side also holds its ensemble (DIR/model/ensemble/<k>,
+  // runs from perturbed measured states). Empty for other cases.
+  std::string side;
+  std::vector<RunData> sides;
+  std::vector<RunData> ensemble;
+
+  const RunData* find_side(const std::string& name) const;
 };
 
-// Reads a run folder. The case is `case_file` when given (its variant `variant`), else DIR/case.toml, else
+// Reads a run folder. An experiment case's folder holds its sides' folders (docs/formats.md). The case is `case_file` when given (its variant `variant`), else DIR/case.toml, else
 // the case echoed in DIR/trajectory.h5. Throws InputError naming the folder and what is missing (no
 // trajectory.h5 nor pairs.csv: "not a run folder").
 RunData load_run(const std::filesystem::path& dir, const std::optional<std::filesystem::path>& case_file = {},

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "compare/score.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -80,6 +82,62 @@ Score evaluate(const core::TargetSpec& target, const RunData& run) {
     s.error = e.what();
     return s;
   }
+}
+
+Score evaluate_in_case(const core::TargetSpec& target, const RunData& run) {
+  if (!run.resolved.is_experiment()) return evaluate(target, run);
+  const auto error_score = [](std::string message) {
+    Score s;
+    s.error = std::move(message);
+    return s;
+  };
+  const RunData* side = run.find_side(target.side);
+  if (side == nullptr) {
+    return error_score(fmt::format("{}: side \"{}\" was not run (no {})", target.label(), target.side,
+                                   (run.dir / target.side).string()));
+  }
+  core::TargetSpec t = target;
+  if (const auto it = t.keys.find("reference_side"); it != t.keys.end()) {
+    const auto* name = std::get_if<std::string>(&it->second.value);
+    const RunData* other = name ? run.find_side(*name) : nullptr;
+    if (other == nullptr) {
+      return error_score(fmt::format("{}: reference_side: \"{}\" is not a side of the run", target.label(),
+                                     name ? *name : std::string("?")));
+    }
+    const int line = it->second.line;
+    t.keys.erase(it);
+    t.keys["reference"] = core::TargetKey{other->dir.string(), line};
+    if (!t.keys.contains("against")) t.keys["against"] = core::TargetKey{std::string("reference"), line};
+  }
+  Score s = evaluate(t, *side);
+  if (side->ensemble.empty() || t.source != core::TargetSource::simulation || s.status == Status::error) {
+    return s;
+  }
+  std::vector<double> values{s.measured.value};
+  for (const auto& member : side->ensemble) {
+    const Score m = evaluate(t, member);
+    if (m.status != Status::error && std::isfinite(m.measured.value)) values.push_back(m.measured.value);
+  }
+  if (values.size() < 2) return s;
+  double mean = 0.0;
+  for (double v : values)
+    mean += v;
+  mean /= static_cast<double>(values.size());
+  double ss = 0.0;
+  for (double v : values)
+    ss += (v - mean) * (v - mean);
+  const double sd = std::sqrt(ss / static_cast<double>(values.size() - 1));
+  MetricValue mv = s.measured;
+  mv.uncertainty = std::hypot(mv.uncertainty, sd);
+  mv.uncertainty_method += fmt::format(
+      "; combined in quadrature with the standard deviation {:.3g} of {} runs from measured states perturbed "
+      "within the measurement's errors",
+      sd, values.size());
+  mv.details["ensemble_n"] = static_cast<double>(values.size());
+  mv.details["ensemble_sd"] = sd;
+  mv.details["ensemble_min"] = *std::min_element(values.begin(), values.end());
+  mv.details["ensemble_max"] = *std::max_element(values.begin(), values.end());
+  return score(target, mv);
 }
 
 }  // namespace gb::compare

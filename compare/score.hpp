@@ -41,4 +41,11 @@ Score score(const core::TargetSpec& target, const MetricValue& measured);
 // becomes Status::error with its message.
 Score evaluate(const core::TargetSpec& target, const RunData& run);
 
+// A target of any case: for an experiment case, evaluated on its side's run (reference_side becomes that
+// side's folder as `reference`); when the side has an ensemble (runs from measured states perturbed within
+// the measurement's errors) and the target reads the simulation, the metric is also evaluated on every
+// member, and the ensemble's standard deviation (over the nominal run and the members) is combined in
+// quadrature with the metric's own uncertainty; details ensemble_n, ensemble_sd, ensemble_min, ensemble_max.
+Score evaluate_in_case(const core::TargetSpec& target, const RunData& run);
+
 }  // namespace gb::compare

@@ -115,7 +115,7 @@ CaseScore score_run(const RunData& run) {
   c.threads = rc.run.threads;
   c.run_dir = run.dir.string();
   for (const auto& t : rc.targets)
-    c.targets.push_back({t, evaluate(t, run)});
+    c.targets.push_back({t, evaluate_in_case(t, run)});
   return c;
 }
 

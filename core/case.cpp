@@ -30,8 +30,8 @@ constexpr Choice<ClusterShape> shape_choices[] = {{"circle", ClusterShape::circl
 constexpr Choice<Packing> packing_choices[] = {{"hex_expanded", Packing::hex_expanded},
                                                {"random_sequential", Packing::random_sequential},
                                                {"hex_vacancies", Packing::hex_vacancies}};
-constexpr Choice<InitialSource> source_choices[] = {{"clusters", InitialSource::clusters},
-                                                    {"csv", InitialSource::csv}};
+constexpr Choice<InitialSource> source_choices[] = {
+    {"clusters", InitialSource::clusters}, {"csv", InitialSource::csv}, {"film", InitialSource::film}};
 constexpr Choice<Units::System> system_choices[] = {{"reduced", Units::System::reduced},
                                                     {"physical", Units::System::physical}};
 constexpr Choice<TargetSource> target_source_choices[] = {{"simulation", TargetSource::simulation},
@@ -233,6 +233,9 @@ void parse_initial(Section s, const Units& u, const std::filesystem::path& case_
     if (p.is_relative()) p = case_file.parent_path() / p;
     init.csv_file = std::filesystem::absolute(p).lexically_normal();
     if (clusters) throw s.error(nullptr, "clusters", "not used with source = \"csv\"; remove it");
+  } else if (init.source == InitialSource::film) {
+    if (file) throw s.error(s.find("file"), "file", "only used with source = \"csv\"");
+    if (clusters) throw s.error(nullptr, "clusters", "not used with source = \"film\"; remove it");
   } else {
     if (file) throw s.error(s.find("file"), "file", "only used with source = \"csv\"");
     if (!clusters) throw s.error(nullptr, "clusters", "missing, expected an [initial.clusters] table");
@@ -272,10 +275,13 @@ void parse_run(Section s, const Units& u, RunSpec& r, bool needs_t_end) {
   r.observe_interval = u.time(s.number("observe_interval", 0.0, Accept::non_negative));
   r.frame_interval = u.time(s.number("frame_interval", 0.0, Accept::non_negative));
   r.threads = static_cast<int>(s.integer("threads", 1, 1));
+  if (s.table().contains("impact_time")) {
+    r.impact_time = u.time(s.number("impact_time", 0.0, Accept::non_negative));
+  }
   s.finish();
 }
 
-void parse_film(Section s, FilmSpec& f) {
+void parse_film(Section s, const Units& u, FilmSpec& f) {
   f.enabled = true;
   f.px_per_cm = s.number("px_per_cm", 12.5, Accept::positive);
   if (const auto* size = s.find("size")) {
@@ -287,6 +293,87 @@ void parse_film(Section s, FilmSpec& f) {
     }
     f.width = static_cast<int>((*arr)[0].as_integer()->get());
     f.height = static_cast<int>((*arr)[1].as_integer()->get());
+  }
+  f.start = u.time(s.number("start", 0.0, Accept::non_negative));
+  if (auto imp = s.sub("imperfections")) {
+    auto& m = f.imperfections;
+    m.texture = imp->number("texture", 0.0, Accept::non_negative);
+    m.texture_spots = static_cast<int>(imp->integer("texture_spots", 6, 0));
+    m.noise = imp->number("noise", 0.0, Accept::non_negative);
+    m.brightness_spread = imp->number("brightness_spread", 0.0, Accept::non_negative);
+    if (m.brightness_spread >= 1.0) {
+      throw imp->error(imp->find("brightness_spread"), "brightness_spread",
+                       "must be in [0, 1): disk brightness is uniform in [1 - spread, 1]");
+    }
+    m.opacity_min = imp->number("opacity_min", 1.0, Accept::positive);
+    if (m.opacity_min > 1.0)
+      throw imp->error(imp->find("opacity_min"), "opacity_min", "must be in (0, 1]");
+    m.background = imp->number("background", 0.0, Accept::non_negative);
+    m.background_gradient = imp->number("background_gradient", 0.0, Accept::non_negative);
+    m.vignette = imp->number("vignette", 0.0, Accept::non_negative);
+    if (m.vignette >= 1.0) throw imp->error(imp->find("vignette"), "vignette", "must be in [0, 1)");
+    m.exposure = u.time(imp->number("exposure", 0.0, Accept::non_negative));
+    m.blur_samples = static_cast<int>(imp->integer("blur_samples", 8, 1));
+    m.seed = static_cast<std::uint64_t>(imp->integer("seed", 1, 0));
+    imp->finish();
+  }
+  s.finish();
+}
+
+// [experiment] (see ExperimentSpec). The [experiment.models.<name>] tables were applied (or removed) with
+// the variant; only their names and reasons are kept here.
+void parse_experiment(Section s, const Units& u, const std::filesystem::path& case_file,
+                      const toml::table* models, ExperimentSpec& e) {
+  e.enabled = true;
+  const auto absolute = [&case_file](const std::string& path) {
+    std::filesystem::path p(path);
+    if (p.is_relative()) p = case_file.parent_path() / p;
+    return std::filesystem::absolute(p).lexically_normal();
+  };
+  const auto film = s.text("film");
+  const auto apparatus = s.text("apparatus");
+  if (film.has_value() == apparatus.has_value()) {
+    throw s.error(s.find(film ? "film" : "apparatus"), film ? "film" : "apparatus",
+                  "give exactly one of 'film' (frames: a folder of images, a video or frames.h5) and "
+                  "'apparatus' (the case of a simulated apparatus whose film is the experiment)");
+  }
+  if (film) e.film = absolute(*film);
+  if (apparatus) e.apparatus = absolute(*apparatus);
+  if (s.table().contains("px_per_cm")) e.px_per_cm = s.number("px_per_cm", 0.0, Accept::positive);
+  if (s.table().contains("fps")) e.fps = s.number("fps", 0.0, Accept::positive);
+  if (const auto* node = s.find("plate_origin")) {
+    const auto* arr = node->as_array();
+    if (arr == nullptr || arr->size() != 2 || !(*arr)[0].is_number() || !(*arr)[1].is_number() ||
+        !std::isfinite(*(*arr)[0].value<double>()) || !std::isfinite(*(*arr)[1].value<double>())) {
+      throw s.error(node, "plate_origin",
+                    "expected [x, y]: the flat plate's lower-left corner in the film's coordinates");
+    }
+    e.plate_origin_x = u.length(*(*arr)[0].value<double>());
+    e.plate_origin_y = u.length(*(*arr)[1].value<double>());
+  }
+  if (const auto* node = s.find("impact_frame")) {
+    if (!(node->is_string() && node->as_string()->get() == "auto")) {
+      if (!node->is_integer() || node->as_integer()->get() < 1 || node->as_integer()->get() > 10'000'000) {
+        throw s.error(node, "impact_frame",
+                      "expected \"auto\" (found on the film) or the index of the first frame with contact "
+                      "between the clusters, >= 1");
+      }
+      e.impact_frame = static_cast<int>(node->as_integer()->get());
+    }
+  }
+  e.detect_frames = static_cast<int>(s.integer("detect_frames", 5, 2));
+  e.ensemble = static_cast<int>(s.integer("ensemble", 0, 0));
+  e.ensemble_seed = static_cast<std::uint64_t>(s.integer("ensemble_seed", 1, 0));
+  if (const auto* node = s.find("true_state")) {
+    if (!node->is_boolean()) throw s.error(node, "true_state", "expected true or false");
+    e.true_state = node->as_boolean()->get();
+  }
+  s.find("models");  // checked in apply_variant_and_overrides
+  if (models != nullptr) {
+    for (auto&& [name, table] : *models) {
+      e.models.emplace_back(name.str());
+      e.models_why.emplace_back(table.as_table()->get("why")->as_string()->get());
+    }
   }
   s.finish();
 }
@@ -367,6 +454,7 @@ TargetSpec parse_target(Section s, int index, const Units& case_units, const std
         "a known finding needs its reason: add reason = \"why the paper's model misses it (source)\"");
   }
   t.units = s.choice("units", case_units.system, system_choices);
+  t.side = s.text("side").value_or("");
   // A resolved case keeps each target's number in its case file, so that a variant's targets are named as in
   // the file and baselines match them across variants.
   t.index = static_cast<int>(s.integer("index", index + 1, 1)) - 1;
@@ -451,6 +539,55 @@ std::string_view to_string(InitialSource v) {
 
 namespace {
 
+// An experiment case's [experiment.models.<name>] tables: checked (a table with its `why`, changing neither
+// the case's name nor its targets), and the one options.model_side names applied over the case.
+void apply_model_side(toml::table& root, const std::string& file, const CaseOptions& options) {
+  toml::table* models = nullptr;
+  if (auto* e = root.get("experiment"); e != nullptr && e->is_table()) {
+    if (auto* m = e->as_table()->get("models")) {
+      if (!m->is_table()) {
+        throw InputError(fmt::format("{}:{}: experiment.models: expected tables [experiment.models.<name>]",
+                                     file, m->source().begin.line));
+      }
+      models = m->as_table();
+    }
+  }
+  if (models != nullptr) {
+    for (auto&& [name, table] : *models) {
+      const auto where = fmt::format("{}:{}: experiment.models.{}", file, table.source().begin.line, name.str());
+      if (!table.is_table()) throw InputError(where + ": expected a table");
+      for (const char* reserved : {"experiment", "model", "true_state"}) {
+        if (name.str() == reserved) {
+          throw InputError(fmt::format("{}: \"{}\" names a side of every experiment case; choose another name",
+                                       where, reserved));
+        }
+      }
+      const auto* why = table.as_table()->get("why");
+      if (why == nullptr || !why->is_string() || why->as_string()->get().empty()) {
+        throw InputError(where + ".why: missing, expected a sentence saying what this model adds");
+      }
+      for (const char* forbidden : {"name", "variants", "target", "experiment"}) {
+        if (table.as_table()->contains(forbidden)) {
+          throw InputError(fmt::format("{}.{}: a model side cannot change this", where, forbidden));
+        }
+      }
+    }
+  }
+  if (options.model_side.empty()) return;
+  if (models == nullptr || !models->contains(options.model_side)) {
+    std::vector<std::string_view> names;
+    if (models != nullptr)
+      for (auto&& [name, table] : *models)
+        names.push_back(name.str());
+    throw InputError(fmt::format("{}: model side '{}': no [experiment.models.{}] table{}", file,
+                                 options.model_side, options.model_side,
+                                 did_you_mean(options.model_side, names)));
+  }
+  toml::table side = *models->get(options.model_side)->as_table();
+  side.erase("why");
+  merge_into(root, std::move(side));
+}
+
 // The [variants.<name>] table applied over the case (and removed from it), then the --set overrides.
 void apply_variant_and_overrides(toml::table& root, const std::string& file, const CaseOptions& options,
                                  Case& c) {
@@ -504,6 +641,7 @@ void apply_variant_and_overrides(toml::table& root, const std::string& file, con
     throw InputError(fmt::format("{}: variant '{}': not defined{}; the case has {}", file, options.variant,
                                  did_you_mean(options.variant, names), quoted_list(names)));
   }
+  apply_model_side(root, file, options);
   for (const auto& assignment : options.set) {
     const auto eq = assignment.find('=');
     const std::string where = fmt::format("--set '{}'", assignment);
@@ -551,7 +689,28 @@ Case parse_case(std::string_view text, const std::filesystem::path& file_for_mes
     }
   } else {
     parse_box(top.require_sub("box"), c.units, c.box);
-    parse_initial(top.require_sub("initial"), c.units, file_for_messages, c.initial);
+    if (auto experiment = top.sub("experiment")) {
+      const toml::table* models = nullptr;
+      if (const auto* m = experiment->table().get("models")) models = m->as_table();
+      parse_experiment(*experiment, c.units, file_for_messages, models, c.experiment);
+      if (auto initial = top.sub("initial")) {
+        parse_initial(*initial, c.units, file_for_messages, c.initial);
+        if (c.initial.source != InitialSource::film) {
+          throw top.error(initial->table().get("source"), "initial.source",
+                          "an experiment's initial state is measured on its film: source = \"film\" (or no "
+                          "[initial] table)");
+        }
+      } else {
+        c.initial.source = InitialSource::film;
+      }
+    } else {
+      parse_initial(top.require_sub("initial"), c.units, file_for_messages, c.initial);
+      if (c.initial.source == InitialSource::film) {
+        throw top.error(nullptr, "initial.source",
+                        "\"film\" is the state measured on an experiment's film: the case needs an "
+                        "[experiment] table");
+      }
+    }
   }
   c.model.params = ParamTable(fmt::format("{}: model", file));
   if (auto model = top.sub("model")) parse_model(*model, c.model);
@@ -561,7 +720,7 @@ Case parse_case(std::string_view text, const std::filesystem::path& file_for_mes
     throw top.error(nullptr, "run", "missing, expected a [run] table");
   }
   if (auto film = top.sub("film")) {
-    parse_film(*film, c.film);
+    parse_film(*film, c.units, c.film);
     if (!(c.run.frame_interval > 0.0)) {
       throw top.error(
           nullptr, "run.frame_interval",
@@ -577,7 +736,31 @@ Case parse_case(std::string_view text, const std::filesystem::path& file_for_mes
       Section ts(*(*arr)[i].as_table(), fmt::format("target[{}]", i + 1), file);
       bool applies = true;
       auto t = parse_target(ts, static_cast<int>(i), c.units, c.variant, file_for_messages, applies);
-      if (t.source == TargetSource::piv && !c.film.enabled) {
+      if (!c.is_experiment() && !t.side.empty()) {
+        throw InputError(fmt::format("{}:{}: {}: side = \"{}\": only an experiment case ([experiment]) has sides",
+                                     file, t.line, t.label(), t.side));
+      }
+      if (c.is_experiment()) {
+        if (t.side.empty()) t.side = "model";
+        const auto sides = c.sides();
+        if (std::find(sides.begin(), sides.end(), t.side) == sides.end()) {
+          throw InputError(fmt::format("{}:{}: {}: side = \"{}\": not a side of this case{}; it has {}", file,
+                                       t.line, t.label(), t.side,
+                                       did_you_mean(t.side, std::vector<std::string_view>(sides.begin(), sides.end())),
+                                       quoted_list(std::vector<std::string_view>(sides.begin(), sides.end()))));
+        }
+        if (t.side == "experiment" && t.source != TargetSource::piv) {
+          throw InputError(fmt::format(
+              "{}:{}: {}: side = \"experiment\" is measured by PIV only: expected source = \"piv\"", file,
+              t.line, t.label()));
+        }
+        if (t.source == TargetSource::piv && t.side != "experiment" && (t.side != "model" || !c.film.enabled)) {
+          throw InputError(fmt::format(
+              "{}:{}: {}: source = \"piv\" on side \"{}\": only the experiment and the filmed model "
+              "([film]) have PIV",
+              file, t.line, t.label(), t.side));
+        }
+      } else if (t.source == TargetSource::piv && !c.film.enabled) {
         throw InputError(
             fmt::format("{}:{}: {}: source = \"piv\" needs film, and the case has no [film] table", file,
                         t.line, t.label()));
@@ -595,6 +778,14 @@ Case load_case(const std::filesystem::path& file, const CaseOptions& options) {
   std::ostringstream text;
   text << in.rdbuf();
   return parse_case(text.str(), file, options);
+}
+
+std::vector<std::string> Case::sides() const {
+  if (!is_experiment()) return {};
+  std::vector<std::string> s{"experiment", "model"};
+  s.insert(s.end(), experiment.models.begin(), experiment.models.end());
+  if (experiment.true_state && !experiment.apparatus.empty()) s.emplace_back("true_state");
+  return s;
 }
 
 std::string Case::resolved_toml() const {
@@ -617,6 +808,8 @@ std::string Case::resolved_toml() const {
     toml::table init{{"source", to_string(initial.source)}, {"max_overlap", initial.max_overlap}};
     if (initial.source == InitialSource::csv) {
       init.insert("file", initial.csv_file.string());
+    } else if (initial.source == InitialSource::film) {
+      // measured by the pipeline: nothing more to say
     } else {
       const auto& k = initial.clusters;
       toml::table cl{{"shape", to_string(k.shape)},
@@ -646,6 +839,7 @@ std::string Case::resolved_toml() const {
                 {"observe_interval", run.observe_interval},
                 {"frame_interval", run.frame_interval},
                 {"threads", run.threads}};
+  if (run.impact_time) r.insert("impact_time", *run.impact_time);
   if (run.dt) {
     r.insert("dt", *run.dt);
   } else {
@@ -653,8 +847,47 @@ std::string Case::resolved_toml() const {
   }
   root.insert("run", std::move(r));
   if (film.enabled) {
-    root.insert("film",
-                toml::table{{"px_per_cm", film.px_per_cm}, {"size", toml::array{film.width, film.height}}});
+    const auto& m = film.imperfections;
+    root.insert("film", toml::table{{"px_per_cm", film.px_per_cm},
+                                    {"size", toml::array{film.width, film.height}},
+                                    {"start", film.start},
+                                    {"imperfections", toml::table{{"texture", m.texture},
+                                                                  {"texture_spots", m.texture_spots},
+                                                                  {"noise", m.noise},
+                                                                  {"brightness_spread", m.brightness_spread},
+                                                                  {"opacity_min", m.opacity_min},
+                                                                  {"background", m.background},
+                                                                  {"background_gradient", m.background_gradient},
+                                                                  {"vignette", m.vignette},
+                                                                  {"exposure", m.exposure},
+                                                                  {"blur_samples", m.blur_samples},
+                                                                  {"seed", static_cast<std::int64_t>(m.seed)}}}});
+  }
+  if (experiment.enabled) {
+    const auto& e = experiment;
+    toml::table et;
+    if (!e.film.empty()) et.insert("film", e.film.string());
+    if (!e.apparatus.empty()) et.insert("apparatus", e.apparatus.string());
+    if (e.px_per_cm) et.insert("px_per_cm", *e.px_per_cm);
+    if (e.fps) et.insert("fps", *e.fps);
+    et.insert("plate_origin", toml::array{e.plate_origin_x, e.plate_origin_y});
+    if (e.impact_frame) {
+      et.insert("impact_frame", *e.impact_frame);
+    } else {
+      et.insert("impact_frame", "auto");
+    }
+    et.insert("detect_frames", e.detect_frames);
+    et.insert("ensemble", e.ensemble);
+    et.insert("ensemble_seed", static_cast<std::int64_t>(e.ensemble_seed));
+    et.insert("true_state", e.true_state);
+    // The model sides by name: each side's own case, as run, is in its folder (docs/formats.md).
+    if (!e.models.empty()) {
+      toml::table models;
+      for (std::size_t i = 0; i < e.models.size(); ++i)
+        models.insert(e.models[i], toml::table{{"why", e.models_why[i]}});
+      et.insert("models", std::move(models));
+    }
+    root.insert("experiment", std::move(et));
   }
   if (!targets.empty()) {
     toml::array list;
@@ -670,6 +903,7 @@ std::string Case::resolved_toml() const {
       if (t.expect == Expectation::fail) tt.insert("expect", "fail");
       if (!t.reason.empty()) tt.insert("reason", t.reason);
       tt.insert("units", name_of(system_choices, t.units));
+      if (!t.side.empty()) tt.insert("side", t.side);
       for (const auto& [k, v] : t.keys) {
         std::visit(
             [&tt, &k](const auto& x) {

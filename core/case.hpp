@@ -18,7 +18,8 @@ namespace gb::core {
 enum class Walls { specular, none };
 enum class ClusterShape { circle, ellipse, half_disk };
 enum class Packing { hex_expanded, random_sequential, hex_vacancies };
-enum class InitialSource { clusters, csv };
+// film: measured from an experiment's film by the pipeline ([experiment]); the case itself cannot be run.
+enum class InitialSource { clusters, csv, film };
 
 std::string_view to_string(Walls);
 std::string_view to_string(ClusterShape);
@@ -74,6 +75,25 @@ struct RunSpec {
   double observe_interval = 0.0;     // tau; 0 = every step
   double frame_interval = 0.0;       // tau; 0 = no frames
   int threads = 1;
+  // The impact on this run's clock (tau), when it was measured (an experiment's film, or the model run from
+  // the state measured on it); empty: found from the run (compare/inputs.hpp).
+  std::optional<double> impact_time;
+};
+
+// [film.imperfections]: what makes a render look like the paper's film of dry ice (piv/render.hpp,
+// Imperfections, documents each); all off by default (a perfect render).
+struct FilmImperfections {
+  double texture = 0.0;
+  int texture_spots = 6;
+  double noise = 0.0;  // grey levels
+  double brightness_spread = 0.0;
+  double opacity_min = 1.0;
+  double background = 0.0;  // grey levels
+  double background_gradient = 0.0;
+  double vignette = 0.0;
+  double exposure = 0.0;  // tau
+  int blur_samples = 8;
+  std::uint64_t seed = 1;
 };
 
 // [film]: the run is filmed as the experiment's camera would (render), and the film is measured (PIV), so
@@ -83,6 +103,28 @@ struct FilmSpec {
   double px_per_cm = 12.5;  // the paper's camera (Sec. II)
   int width = 1200;         // px
   int height = 1200;
+  double start = 0.0;  // tau: the first frame filmed (the film's clock starts there)
+  FilmImperfections imperfections;
+};
+
+// [experiment]: the case is an experiment: a film (real, or made from an apparatus case: a reconstruction)
+// measured by PIV and detection; the case's own model, box and run are the simulation seeded from what was
+// measured (paper Sec. IV B-F). The pipeline (pipeline/experiment.hpp) runs the chain; docs/cases.md.
+struct ExperimentSpec {
+  bool enabled = false;
+  std::filesystem::path film;       // absolute: frames (folder, video or frames.h5) of a real film, or
+  std::filesystem::path apparatus;  // absolute: the apparatus case whose film is the experiment
+  std::optional<double> px_per_cm;  // the camera, when the film does not say (cm, frames/s)
+  std::optional<double> fps;
+  double plate_origin_x = 0.0;  // sigma: the flat plate's lower-left corner in the film's coordinates
+  double plate_origin_y = 0.0;
+  std::optional<int> impact_frame;  // the first frame with contact; empty: found on the film
+  int detect_frames = 5;            // frames before the impact used for velocities
+  int ensemble = 0;                 // model runs from measured states perturbed within detect's errors
+  std::uint64_t ensemble_seed = 1;
+  bool true_state = true;                  // reconstructions: also run from the apparatus's true state
+  std::vector<std::string> models;         // [experiment.models.<name>]: further model sides
+  std::vector<std::string> models_why;     // each one's `why`
 };
 
 // [pairs]: isolated two-disk collisions (paper Sec. IV A), each its own short run, instead of a scene.
@@ -109,9 +151,14 @@ struct Case {
   ModelSpec model;
   RunSpec run;
   FilmSpec film;
+  ExperimentSpec experiment;
   std::vector<TargetSpec> targets;  // those that apply to `variant`
 
   bool is_pairs() const { return pairs.count > 0; }
+  bool is_experiment() const { return experiment.enabled; }
+  // The sides an experiment case scores: "experiment" (its film), "model" (the case's model), the
+  // [experiment.models.<name>] sides, and "true_state" for a reconstruction. Empty for other cases.
+  std::vector<std::string> sides() const;
 
   // The case as run, in reduced units and with every default filled in, the variant applied and only its
   // targets (each with its `units`): a valid case file of its own.
@@ -125,6 +172,9 @@ struct CaseOptions {
   bool fallback_to_full = false;
   // Overrides applied last, each "key.path=VALUE" with a TOML value (e.g. "model.A=0.5").
   std::vector<std::string> set;
+  // An experiment case's [experiment.models.<name>] table applied over it after the variant (a model side);
+  // empty: none.
+  std::string model_side;
 };
 
 // Throws InputError ("file:line: key = value: what was expected") or IoError (unreadable file).

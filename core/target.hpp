@@ -43,6 +43,9 @@ struct TargetSpec {
   // The unit system of expected, tolerance and the metric's keys: times in s and velocities in cm/s for
   // physical, tau and sigma/tau for reduced. Defaults to the case's [units] system.
   Units::System units = Units::System::reduced;
+  // Which run of an experiment case it reads (core::Case::sides()); empty: the case's only run (for an
+  // experiment case, "model").
+  std::string side;
   std::map<std::string, TargetKey> keys;  // the metric's own keys
 
   double expected_value() const { return expected_lo; }  // for a value (not a range)

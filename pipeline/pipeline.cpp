@@ -9,8 +9,8 @@
 #include "compare/run_data.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
-#include "piv/piv_run.hpp"
-#include "piv/render.hpp"
+#include "pipeline/experiment.hpp"
+#include "pipeline/film.hpp"
 #include "sim/pairs.hpp"
 #include "sim/run.hpp"
 
@@ -29,6 +29,7 @@ double seconds_since(clock::time_point t0) {
 PipelineResult run_pipeline(const core::Case& c, const std::filesystem::path& out_dir,
                             const PipelineControl& control) {
   compare::check_targets(c);  // bad targets are bad input: found before anything runs
+  if (c.is_experiment()) return run_experiment(c, out_dir, control);
   const auto log = [&control](const std::string& line) {
     if (control.log) control.log(line);
   };
@@ -56,21 +57,13 @@ PipelineResult run_pipeline(const core::Case& c, const std::filesystem::path& ou
   stage_s["run"] = seconds_since(t);
 
   if (run_case.film.enabled && !result.interrupted) {
-    t = clock::now();
-    piv::RenderOptions ro;
-    ro.camera.px_per_cm = run_case.film.px_per_cm;
-    ro.camera.width = run_case.film.width;
-    ro.camera.height = run_case.film.height;
-    const auto frames = out_dir / "frames.h5";
-    const auto rs = piv::render_trajectory(out_dir / "trajectory.h5", frames, ro);
-    stage_s["render"] = seconds_since(t);
-    log(fmt::format("render: {} frames at {:.6g} frames/s -> {}", rs.frames, rs.fps, frames.string()));
-    t = clock::now();
-    piv::PivRunOptions po;
-    const auto ps = piv::run_piv(frames, out_dir / "piv.h5", po);
-    stage_s["piv"] = seconds_since(t);
-    log(fmt::format("piv: {} pairs, window {} px, valid {:.1f} % -> {}", ps.pairs, ps.window,
-                    100.0 * ps.valid_fraction, (out_dir / "piv.h5").string()));
+    const auto fs = film_and_piv(run_case, out_dir);
+    stage_s["render"] = fs.render_s;
+    stage_s["piv"] = fs.piv_s;
+    log(fmt::format("render: {} frames at {:.6g} frames/s -> {}", fs.frames, fs.fps,
+                    (out_dir / "frames.h5").string()));
+    log(fmt::format("piv: {} pairs, window {} px, valid {:.1f} % -> {}", fs.pairs, fs.window,
+                    100.0 * fs.valid_fraction, (out_dir / "piv.h5").string()));
   }
 
   t = clock::now();

@@ -21,6 +21,11 @@ struct PipelineControl {
   int threads = 0;                          // 0: the case's run.threads
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT): the run ends early, keeping what is done
   std::function<void(const std::string&)> log;  // one line per stage
+  // The granbench command, to run an experiment's model runs in parallel processes (`granbench run`); empty:
+  // they run one after the other in this process.
+  std::filesystem::path executable;
+  core::CaseOptions case_options;   // how the case was loaded (an experiment reloads it for its model sides)
+  std::filesystem::path film_cache;  // apparatus films; empty: films/ beside the run folder
 };
 
 struct PipelineResult {

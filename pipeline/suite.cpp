@@ -23,8 +23,7 @@
 #include "compare/metric.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
-
-extern char** environ;
+#include "pipeline/process.hpp"
 
 namespace gb::pipeline {
 
@@ -37,38 +36,6 @@ struct Job {
   pid_t pid = -1;
   clock::time_point started;
 };
-
-pid_t spawn(const std::vector<std::string>& argv, const std::filesystem::path& log) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  std::vector<char*> args;
-  for (const auto& a : argv)
-    args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw IoError(fmt::format("{}: cannot start: {}", argv[0], std::strerror(rc)));
-  return pid;
-}
-
-// The last lines of a case's log, for the message of a case that failed.
-std::string log_tail(const std::filesystem::path& log) {
-  std::ifstream in(log);
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) {
-    const auto cr = line.rfind('\r');  // progress lines overwrite themselves
-    if (cr != std::string::npos) line = line.substr(cr + 1);
-    if (!line.empty()) lines.push_back(line);
-  }
-  std::string out;
-  for (std::size_t i = lines.size() > 3 ? lines.size() - 3 : 0; i < lines.size(); ++i)
-    out += (out.empty() ? "" : " | ") + lines[i];
-  return out;
-}
 
 std::string summary(const compare::CaseScore& c) {
   std::map<compare::Status, int> n;

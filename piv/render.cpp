@@ -216,6 +216,13 @@ RenderSummary render_trajectory(const std::filesystem::path& trajectory, const s
       chosen.push_back(k);
     }
   }
+  if (opt.start_s > 0.0) {
+    std::erase_if(chosen, [&](std::size_t k) { return times[k] * tau < opt.start_s * (1.0 - 1e-12); });
+    if (chosen.empty()) {
+      throw InputError(fmt::format("{}: no frame at or after the film's start, {} s (the last is at {} s)",
+                                   trajectory.string(), opt.start_s, times.back() * tau));
+    }
+  }
   if (opt.max_frames > 0 && chosen.size() > opt.max_frames) chosen.resize(opt.max_frames);
 
   FrameInfo info;

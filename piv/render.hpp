@@ -70,6 +70,8 @@ struct RenderOptions {
   double fps = 100.0;
   Imperfections imperfections;
   std::size_t max_frames = 0;  // 0 = all
+  double start_s = 0.0;        // trajectory frames before this time are not filmed (the film's clock starts
+                               // at the first frame filmed)
 };
 
 struct RenderSummary {

@@ -251,7 +251,7 @@ TEST(LoadRun, AFolderWithoutRunFilesIsNotARunFolder) {
   write_text(dir / "case.toml", scene_case("x"));
   EXPECT_THAT([&] { load_run(dir); },
               ThrowsMessage<InputError>(HasSubstr(dir.string() +
-                                                  ": not a run folder: no trajectory.h5 or pairs.csv (run "
+                                                  ": not a run folder: no trajectory.h5, pairs.csv or piv.h5 (run "
                                                   "`granbench run` first)")));
   fs::remove_all(dir);
 }

@@ -199,7 +199,7 @@ TEST(CaseTargets, CommonKeysTypedAndTheMetricsKeysKeptWithTheirLines) {
 
 TEST(CaseTargets, AVariantOverridesKeysAndSelectsItsTargets) {
   const Case full = parse_case(with_targets, "cases/t/case.toml");
-  const Case ci = parse_case(with_targets, "cases/t/case.toml", {"ci", false, {}});
+  const Case ci = parse_case(with_targets, "cases/t/case.toml", {"ci", false, {}, {}});
   EXPECT_EQ(ci.variant, "ci");
   EXPECT_THAT(ci.variant_why, HasSubstr("fewer disks"));
   EXPECT_EQ(ci.initial.clusters.n, 4);
@@ -211,31 +211,31 @@ TEST(CaseTargets, AVariantOverridesKeysAndSelectsItsTargets) {
   // A variant the case lacks: an error, or the case as written when asked to fall back.
   EXPECT_THAT(
       [&] {
-        parse_case(with_targets, "cases/t/case.toml", {"cj", false, {}});
+        parse_case(with_targets, "cases/t/case.toml", {"cj", false, {}, {}});
       },
       ThrowsMessage<InputError>(HasSubstr("variant 'cj': not defined (did you mean 'ci'?)")));
-  EXPECT_EQ(parse_case(with_targets, "cases/t/case.toml", {"quick", true, {}}).variant, "full");
+  EXPECT_EQ(parse_case(with_targets, "cases/t/case.toml", {"quick", true, {}, {}}).variant, "full");
 }
 
 TEST(CaseTargets, SetOverridesAKeyAndNamesItselfWhenWrong) {
   const Case c =
-      parse_case(with_targets, "cases/t/case.toml", {"full", false, {"model.A=0.5", "run.t_end=0.3"}});
+      parse_case(with_targets, "cases/t/case.toml", {"full", false, {"model.A=0.5", "run.t_end=0.3"}, {}});
   EXPECT_EQ(c.model.params.values().at("A"), 0.5);
   EXPECT_DOUBLE_EQ(c.run.t_end, 0.3 / c.units.tau_s());
   EXPECT_THAT(
       [&] {
-        parse_case(with_targets, "cases/t/case.toml", {"full", false, {"box.width=-1.0"}});
+        parse_case(with_targets, "cases/t/case.toml", {"full", false, {"box.width=-1.0"}, {}});
       },
       ThrowsMessage<InputError>(HasSubstr("--set 'box.width=-1.0': box.width = -1.0: must be > 0")));
   EXPECT_THAT(
       [&] {
-        parse_case(with_targets, "cases/t/case.toml", {"full", false, {"model.A"}});
+        parse_case(with_targets, "cases/t/case.toml", {"full", false, {"model.A"}, {}});
       },
       ThrowsMessage<InputError>(HasSubstr("--set 'model.A': expected KEY=VALUE")));
 }
 
 TEST(CaseTargets, ResolvedTomlKeepsTheVariantsTargetsWithTheirUnits) {
-  const Case ci = parse_case(with_targets, "cases/t/case.toml", {"ci", false, {}});
+  const Case ci = parse_case(with_targets, "cases/t/case.toml", {"ci", false, {}, {}});
   const Case back = parse_case(ci.resolved_toml(), "run/t/case.toml");
   EXPECT_EQ(back.variant, "ci");
   EXPECT_EQ(back.variant_why, ci.variant_why);
@@ -283,7 +283,7 @@ TEST(CaseTargets, BadTargetsNameTheFileTheTargetAndTheKey) {
   no_why.replace(no_why.find("why = "), 3, "who");
   EXPECT_THAT(
       [&] {
-        parse_case(no_why, "cases/t/case.toml", {"ci", false, {}});
+        parse_case(no_why, "cases/t/case.toml", {"ci", false, {}, {}});
       },
       ThrowsMessage<InputError>(HasSubstr("variants.ci.why: missing")));
 }

@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: MIT
+// Child processes of the granbench command: a suite's cases and an experiment's model runs each run in their
+// own process (`granbench pipeline`, `granbench run`), so that they use the cores in parallel, a crash in one
+// cannot take another with it, and HDF5 (not thread-safe as Debian builds it) is only ever used by one
+// thread of a process.
+#pragma once
+
+#include <sys/types.h>
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace gb::pipeline {
+
+// Starts argv[0] with argv, stdout and stderr to `log` (truncated), stdin from /dev/null. Throws IoError.
+pid_t spawn(const std::vector<std::string>& argv, const std::filesystem::path& log);
+
+// The last lines of a log (progress lines overwritten by '\r' reduced to their last state), " | "-joined.
+std::string log_tail(const std::filesystem::path& log, std::size_t lines = 3);
+
+struct Command {
+  std::vector<std::string> argv;
+  std::filesystem::path log;
+  std::string label;  // for progress lines
+};
+
+// Runs the commands, at most `jobs` at once, and returns each one's exit status (128 + signal when killed;
+// 130 for those never started because `stop` was set: running ones get SIGINT and keep what they did).
+// `progress` gets a line when a command ends.
+std::vector<int> run_commands(const std::vector<Command>& commands, int jobs, const std::atomic<bool>* stop,
+                              const std::function<void(const std::string&)>& progress);
+
+}  // namespace gb::pipeline

@@ -30,8 +30,12 @@ constexpr Choice<ClusterShape> shape_choices[] = {{"circle", ClusterShape::circl
 constexpr Choice<Packing> packing_choices[] = {{"hex_expanded", Packing::hex_expanded},
                                                {"random_sequential", Packing::random_sequential},
                                                {"hex_vacancies", Packing::hex_vacancies}};
-constexpr Choice<InitialSource> source_choices[] = {{"clusters", InitialSource::clusters},
-                                                    {"csv", InitialSource::csv}};
+constexpr Choice<InitialSource> source_choices[] = {
+    {"clusters", InitialSource::clusters}, {"csv", InitialSource::csv}, {"release", InitialSource::release}};
+constexpr Choice<RampSide> side_choices[] = {{"left", RampSide::left},
+                                             {"right", RampSide::right},
+                                             {"bottom", RampSide::bottom},
+                                             {"top", RampSide::top}};
 constexpr Choice<Units::System> system_choices[] = {{"reduced", Units::System::reduced},
                                                     {"physical", Units::System::physical}};
 constexpr Choice<TargetSource> target_source_choices[] = {{"simulation", TargetSource::simulation},
@@ -144,6 +148,7 @@ class Section {
   }
 
   const toml::table& table() const { return table_; }
+  const std::string& file() const { return file_; }
   const std::vector<std::string_view>& known() const { return known_; }
 
   void finish() const {
@@ -221,11 +226,67 @@ void parse_clusters(Section s, const Units& u, ClusterSpec& c) {
   s.finish();
 }
 
+// Two finite numbers [a, b] (no order between them).
+std::optional<std::pair<double, double>> number_pair(Section& s, std::string_view key,
+                                                     std::string_view what) {
+  const auto* node = s.find(key);
+  if (node == nullptr) return std::nullopt;
+  const auto* arr = node->as_array();
+  if (arr == nullptr || arr->size() != 2 || !(*arr)[0].is_number() || !(*arr)[1].is_number() ||
+      !std::isfinite(*(*arr)[0].value<double>()) || !std::isfinite(*(*arr)[1].value<double>())) {
+    throw s.error(node, key, fmt::format("expected {}, two finite numbers", what));
+  }
+  return std::pair{*(*arr)[0].value<double>(), *(*arr)[1].value<double>()};
+}
+
+// [[initial.release.cluster]] tables: one ReleaseClusterSpec each.
+void parse_release(Section s, const Units& u, std::vector<ReleaseClusterSpec>& out) {
+  const auto* node = s.find("cluster");
+  const auto* arr = node != nullptr ? node->as_array() : nullptr;
+  if (arr == nullptr || arr->empty() || !arr->is_homogeneous(toml::node_type::table)) {
+    throw s.error(node, "cluster", "expected one or more [[initial.release.cluster]] tables");
+  }
+  for (std::size_t k = 0; k < arr->size(); ++k) {
+    const auto& table = *(*arr)[k].as_table();
+    Section cs(table, fmt::format("{}[{}]", s.key_path("cluster"), k + 1), s.file());
+    ReleaseClusterSpec r;
+    r.line = static_cast<int>(table.source().begin.line);
+    const auto* n_node = cs.find("n");
+    if (n_node == nullptr || !n_node->is_integer() || n_node->as_integer()->get() < 1 ||
+        n_node->as_integer()->get() > 10'000'000) {
+      throw cs.error(n_node, "n",
+                     n_node == nullptr ? "missing, expected the number of disks (>= 1)"
+                                       : "expected an integer number of disks, >= 1");
+    }
+    r.n = static_cast<int>(n_node->as_integer()->get());
+    if (cs.find("side") == nullptr) {
+      throw cs.error(nullptr, "side", "missing, expected 'left', 'right', 'bottom' or 'top' (its ramp)");
+    }
+    r.side = cs.choice("side", RampSide::left, side_choices);
+    r.up_slope = u.length(cs.number("up_slope", std::nullopt, Accept::non_negative));
+    r.offset = u.length(cs.number("offset", 0.0, Accept::finite));
+    r.seed = static_cast<std::uint64_t>(cs.integer("seed", 1, 0));
+    r.gap = cs.number("gap", 1e-3, Accept::non_negative);
+    r.radius_spread = cs.number("radius_spread", 0.0, Accept::non_negative);
+    if (r.radius_spread >= 1.0) {
+      throw cs.error(cs.find("radius_spread"), "radius_spread",
+                     "must be in [0, 1): radii are drawn in [1 - radius_spread, 1] sigma");
+    }
+    cs.finish();
+    out.push_back(r);
+  }
+  s.finish();
+}
+
 void parse_initial(Section s, const Units& u, const std::filesystem::path& case_file, InitialSpec& init) {
   init.source = s.choice("source", InitialSource::clusters, source_choices);
   init.max_overlap = s.number("max_overlap", 1e-3, Accept::non_negative);
   const auto file = s.text("file");
   auto clusters = s.sub("clusters");
+  auto release = s.sub("release");
+  if (init.source != InitialSource::release && release) {
+    throw s.error(nullptr, "release", "only used with source = \"release\"; remove it");
+  }
   if (init.source == InitialSource::csv) {
     if (!file)
       throw s.error(nullptr, "file", "missing, expected the initial-conditions CSV (source = \"csv\")");
@@ -233,10 +294,58 @@ void parse_initial(Section s, const Units& u, const std::filesystem::path& case_
     if (p.is_relative()) p = case_file.parent_path() / p;
     init.csv_file = std::filesystem::absolute(p).lexically_normal();
     if (clusters) throw s.error(nullptr, "clusters", "not used with source = \"csv\"; remove it");
+  } else if (init.source == InitialSource::release) {
+    if (file) throw s.error(s.find("file"), "file", "only used with source = \"csv\"");
+    if (clusters) throw s.error(nullptr, "clusters", "not used with source = \"release\"; remove it");
+    if (!release) {
+      throw s.error(nullptr, "release", "missing, expected [[initial.release.cluster]] tables");
+    }
+    parse_release(*release, u, init.release);
   } else {
     if (file) throw s.error(s.find("file"), "file", "only used with source = \"csv\"");
     if (!clusters) throw s.error(nullptr, "clusters", "missing, expected an [initial.clusters] table");
     parse_clusters(*clusters, u, init.clusters);
+  }
+  s.finish();
+}
+
+// [field]: g in the case's units of acceleration (physical: cm/s^2, converted as a_red = a_phys sigma_cm /
+// c^2; reduced: sigma/tau^2), default 981 cm/s^2; [field.ramps] and tilt.
+void parse_field(Section s, const Units& u, const BoxSpec& box, FieldSpec& f) {
+  f.enabled = true;
+  const double to_reduced = u.sigma_cm / (u.sound_speed_cm_s * u.sound_speed_cm_s);  // cm/s^2 -> sigma/tau^2
+  const double g_default =
+      u.system == Units::System::reduced ? standard_gravity_cm_s2 * to_reduced : standard_gravity_cm_s2;
+  const double g = s.number("g", g_default, Accept::positive);
+  f.g = u.system == Units::System::reduced ? g : g * to_reduced;
+  if (const auto tilt = number_pair(s, "tilt", "[tilt_x, tilt_y]")) {
+    f.tilt_x = tilt->first;
+    f.tilt_y = tilt->second;
+    if (std::hypot(f.tilt_x, f.tilt_y) > 1.0) {
+      throw s.error(s.find("tilt"), "tilt", "|tilt| must be <= 1 (it is the sine of the plate's tilt)");
+    }
+  }
+  if (auto ramps = s.sub("ramps")) {
+    RampsSpec& r = f.ramps;
+    r.enabled = true;
+    const auto plate = number_pair(*ramps, "plate", "[width, height] of the flat plate");
+    if (!plate) throw ramps->error(nullptr, "plate", "missing, expected [width, height] of the flat plate");
+    r.plate_width = u.length(plate->first);
+    r.plate_height = u.length(plate->second);
+    if (!(r.plate_width > 0.0) || !(r.plate_height > 0.0)) {
+      throw ramps->error(ramps->find("plate"), "plate", "both sides must be > 0");
+    }
+    if (r.plate_width > box.width || r.plate_height > box.height) {
+      throw ramps->error(ramps->find("plate"), "plate",
+                         fmt::format("the plate must fit in the box ({:.6g} x {:.6g} sigma): the box is the "
+                                     "plate plus its ramps",
+                                     box.width, box.height));
+    }
+    r.angle_deg = ramps->number("angle_deg", 8.0, Accept::positive);
+    if (r.angle_deg >= 90.0) {
+      throw ramps->error(ramps->find("angle_deg"), "angle_deg", "must be in (0, 90) degrees");
+    }
+    ramps->finish();
   }
   s.finish();
 }
@@ -448,6 +557,9 @@ std::string_view to_string(Packing v) {
 std::string_view to_string(InitialSource v) {
   return name_of(source_choices, v);
 }
+std::string_view to_string(RampSide v) {
+  return name_of(side_choices, v);
+}
 
 namespace {
 
@@ -544,14 +656,19 @@ Case parse_case(std::string_view text, const std::filesystem::path& file_for_mes
   if (auto units = top.sub("units")) parse_units(*units, c.units);
   if (auto pairs = top.sub("pairs")) {
     parse_pairs(*pairs, c.units, c.pairs);
-    for (const char* scene : {"box", "initial", "film"}) {
+    for (const char* scene : {"box", "initial", "film", "field"}) {
       if (const auto* node = root.get(scene)) {
         throw top.error(node, scene, "a [pairs] case has no scene; remove it");
       }
     }
   } else {
     parse_box(top.require_sub("box"), c.units, c.box);
+    if (auto field = top.sub("field")) parse_field(*field, c.units, c.box, c.field);
     parse_initial(top.require_sub("initial"), c.units, file_for_messages, c.initial);
+    if (c.initial.source == InitialSource::release && !c.field.ramps.enabled) {
+      throw top.error(nullptr, "field.ramps",
+                      "missing: initial.source = \"release\" puts clusters on the ramps; give [field.ramps]");
+    }
   }
   c.model.params = ParamTable(fmt::format("{}: model", file));
   if (auto model = top.sub("model")) parse_model(*model, c.model);
@@ -614,9 +731,30 @@ std::string Case::resolved_toml() const {
   } else {
     root.insert("box",
                 toml::table{{"width", box.width}, {"height", box.height}, {"walls", to_string(box.walls)}});
+    if (field.enabled) {
+      toml::table f{{"g", field.g}, {"tilt", toml::array{field.tilt_x, field.tilt_y}}};
+      if (field.ramps.enabled) {
+        f.insert("ramps",
+                 toml::table{{"plate", toml::array{field.ramps.plate_width, field.ramps.plate_height}},
+                             {"angle_deg", field.ramps.angle_deg}});
+      }
+      root.insert("field", std::move(f));
+    }
     toml::table init{{"source", to_string(initial.source)}, {"max_overlap", initial.max_overlap}};
     if (initial.source == InitialSource::csv) {
       init.insert("file", initial.csv_file.string());
+    } else if (initial.source == InitialSource::release) {
+      toml::array list;
+      for (const auto& r : initial.release) {
+        list.push_back(toml::table{{"n", r.n},
+                                   {"side", to_string(r.side)},
+                                   {"up_slope", r.up_slope},
+                                   {"offset", r.offset},
+                                   {"seed", static_cast<std::int64_t>(r.seed)},
+                                   {"gap", r.gap},
+                                   {"radius_spread", r.radius_spread}});
+      }
+      init.insert("release", toml::table{{"cluster", std::move(list)}});
     } else {
       const auto& k = initial.clusters;
       toml::table cl{{"shape", to_string(k.shape)},

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <span>
 #include <unordered_map>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "core/error.hpp"
 #include "core/trajectory.hpp"
 #include "core/version.hpp"
+#include "sim/apparatus.hpp"
 #include "sim/simulation.hpp"
 
 namespace gb::sim {
@@ -25,6 +27,8 @@ core::InitialConditions initial_conditions(const core::Case& c, SceneReport* rep
       report->n = ic.size();
       report->smallest_gap = smallest_gap(ic);
     }
+  } else if (c.initial.source == core::InitialSource::release) {
+    ic = generate_release(c.initial.release, c.box, c.field, c.file.string(), report);
   } else {
     ic = generate_clusters(c.initial.clusters, c.box, report);
   }
@@ -37,8 +41,10 @@ RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, co
   const auto ic = initial_conditions(c, &report.scene);
   const auto law = contact::make_law(c.model);
   State state = State::from_initial(ic);
-  double dt =
-      c.run.dt ? *c.run.dt : auto_time_step(law, state, c.run.steps_per_contact, c.run.friction_dt_fraction);
+  const Field field = Field::from_case(c.field, c.box);
+  double dt = c.run.dt
+                  ? *c.run.dt
+                  : auto_time_step(law, state, c.run.steps_per_contact, c.run.friction_dt_fraction, field);
   if (!c.run.dt && c.run.frame_interval > 0.0) {
     // An automatic step is shortened so that frames fall exactly on the frame interval (the camera's 100
     // fps).
@@ -46,6 +52,7 @@ RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, co
   }
   Simulation sim(std::move(state), Box{c.box.width, c.box.height, c.box.walls == core::Walls::specular}, law,
                  dt);
+  sim.set_field(field);
   sim.set_threads(std::max(1, c.run.threads));
   sim.set_cell_order(true);  // disks renumbered by cell at each rebuild: frames go out through state().id
 
@@ -61,7 +68,9 @@ RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, co
   header.sigma_cm = c.units.sigma_cm;
   header.sound_speed_cm_s = c.units.sound_speed_cm_s;
   header.dt = dt;
-  for (std::size_t k = 0; k < Observables::names.size(); ++k) {
+  // E_P only with a field: the outputs of the other runs keep their columns.
+  const std::size_t n_observables = field.on ? Observables::names.size() : Observables::count_without_field;
+  for (std::size_t k = 0; k < n_observables; ++k) {
     header.observable_names.emplace_back(Observables::names[k]);
     header.observable_units.emplace_back(Observables::units[k]);
   }
@@ -72,12 +81,12 @@ RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, co
   std::ofstream csv(csv_file.temp_path());
   csv << fmt::format("# granbench {}: case {}; reduced units, tau = {:.10g} s\n# units:", gb::version, c.name,
                      c.units.tau_s());
-  for (std::size_t k = 0; k < Observables::names.size(); ++k) {
+  for (std::size_t k = 0; k < n_observables; ++k) {
     csv << fmt::format(" {}={}", Observables::names[k], Observables::units[k]);
   }
   csv << "\nstep,time";
-  for (const auto name : Observables::names)
-    csv << ',' << name;
+  for (std::size_t k = 0; k < n_observables; ++k)
+    csv << ',' << Observables::names[k];
   csv << '\n';
 
   const auto steps_of = [dt](double interval) {
@@ -107,7 +116,8 @@ RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, co
     if (sim.step() == 0) report.E_T_initial = obs.E_T;
     report.E_T_final = obs.E_T;
     report.E_R_final = obs.E_R;
-    const auto values = obs.values();
+    const auto all_values = obs.values();
+    const std::span<const double> values(all_values.data(), n_observables);
     writer.write_observables(sim.step(), sim.time(), values);
     csv << sim.step() << ',' << fmt::format("{:.10g}", sim.time());
     for (const double v : values)

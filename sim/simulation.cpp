@@ -11,7 +11,7 @@
 
 namespace gb::sim {
 
-Observables observe(const State& s, const NeighborList& list) {
+Observables observe(const State& s, const NeighborList& list, const Field& field) {
   Observables o;
   double m_total = 0.0, cx = 0.0, cy = 0.0;
   for (std::size_t i = 0; i < s.size(); ++i) {
@@ -34,6 +34,7 @@ Observables observe(const State& s, const NeighborList& list) {
   const auto stats = contact::contact_stats(s, list);
   o.contacts = static_cast<double>(stats.contacts);
   o.max_overlap = stats.max_overlap;
+  o.E_P = field_energy(s, field);
   return o;
 }
 
@@ -95,6 +96,12 @@ void Simulation::refresh_forces() {
   contact::visit_law(law_, [&]<class Law>(const typename Law::Params& p) {
     contact::accumulate_forces<Law>(p, state_, list_);
   });
+  if (field_.on) add_field_forces(state_, field_, 0, state_.size());
+}
+
+void Simulation::set_field(const Field& field) {
+  field_ = field;
+  refresh_forces();
 }
 
 // One parallel region for all the steps. Per step, thread t on its disks [lo, hi):
@@ -134,6 +141,7 @@ void Simulation::advance(std::int64_t steps) {
         }
         if (foreign != nullptr) foreign->clear();
         contact::accumulate_forces<Law>(p, state_, list_, lo, hi, foreign, true);
+        if (field_.on) add_field_forces(state_, field_, lo, hi);  // [lo, hi) is this thread's own
         if (n_threads > 1) {
 #pragma omp barrier
           for (const auto& f : foreign_)
@@ -147,15 +155,17 @@ void Simulation::advance(std::int64_t steps) {
 }
 
 double auto_time_step(const contact::AnyLawParams& law, const State& s, double steps_per_contact,
-                      double friction_fraction) {
+                      double friction_fraction, const Field& field) {
   double v_max = 0.0, m_min = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < s.size(); ++i) {
     v_max = std::max(v_max, std::hypot(s.vx[i], s.vy[i]));
     m_min = std::min(m_min, s.mass[i]);
   }
+  if (field.on) v_max = std::sqrt(v_max * v_max + 2.0 * field.largest_drop());
   if (!(v_max > 0.0)) {
     throw InputError(
-        "run.dt = \"auto\": every disk is at rest, so no impact speed sets the contact time; give dt");
+        "run.dt = \"auto\": every disk is at rest (and no field accelerates them), so no impact speed sets "
+        "the contact time; give dt");
   }
   return contact::visit_law(law, [&]<class Law>(const typename Law::Params& p) {
     const double t_c = Law::contact_time(p, 0.5 * m_min, 2.0 * v_max);

@@ -9,6 +9,7 @@
 
 #include "sim/contact/force_loop.hpp"
 #include "sim/contact/law_list.hpp"
+#include "sim/field.hpp"
 #include "sim/integrate/velocity_verlet.hpp"
 #include "sim/neighbor/neighbor_list.hpp"
 #include "sim/state.hpp"
@@ -23,17 +24,22 @@ struct Observables {
   double angular_momentum = 0.0;  // about the centre of mass, spin included, m sigma^2/tau
   double contacts = 0.0;          // number of touching pairs
   double max_overlap = 0.0;       // largest overlap, sigma
+  double E_P = 0.0;               // potential energy in the external field (sim/field.hpp), m sigma^2/tau^2
 
-  static constexpr std::array<std::string_view, 7> names = {
-      "E_T", "E_R", "momentum_x", "momentum_y", "angular_momentum", "contacts", "max_overlap"};
-  static constexpr std::array<std::string_view, 7> units = {
-      "m sigma^2/tau^2", "m sigma^2/tau^2", "m sigma/tau", "m sigma/tau", "m sigma^2/tau", "1", "sigma"};
-  std::array<double, 7> values() const {
-    return {E_T, E_R, momentum_x, momentum_y, angular_momentum, contacts, max_overlap};
+  static constexpr std::array<std::string_view, 8> names = {
+      "E_T", "E_R", "momentum_x", "momentum_y", "angular_momentum", "contacts", "max_overlap", "E_P"};
+  static constexpr std::array<std::string_view, 8> units = {
+      "m sigma^2/tau^2", "m sigma^2/tau^2", "m sigma/tau", "m sigma/tau", "m sigma^2/tau", "1",
+      "sigma",           "m sigma^2/tau^2"};
+  // The observables of a run without a field: E_P (last) is written only when the case has a [field], so
+  // that the outputs of the other runs are unchanged.
+  static constexpr std::size_t count_without_field = 7;
+  std::array<double, 8> values() const {
+    return {E_T, E_R, momentum_x, momentum_y, angular_momentum, contacts, max_overlap, E_P};
   }
 };
 
-Observables observe(const State& s, const NeighborList& list);
+Observables observe(const State& s, const NeighborList& list, const Field& field = Field{});
 
 class Simulation {
  public:
@@ -50,7 +56,12 @@ class Simulation {
   double dt() const { return dt_; }
   double time() const { return static_cast<double>(step_) * dt_; }
   std::int64_t step() const { return step_; }
-  Observables observe() const { return sim::observe(state_, list_); }
+  Observables observe() const { return sim::observe(state_, list_, field_); }
+
+  // The external field (default off), added to the contact forces at every force evaluation; setting it
+  // recomputes the forces.
+  void set_field(const Field& field);
+  const Field& field() const { return field_; }
 
   // Recomputes the forces from the current state (after the state was changed from outside).
   void refresh_forces();
@@ -79,6 +90,7 @@ class Simulation {
   Box box_;
   contact::AnyLawParams law_;
   double dt_;
+  Field field_;
   NeighborList list_;
   std::int64_t step_ = 0;
   int threads_ = 1;
@@ -90,9 +102,12 @@ class Simulation {
 };
 
 // dt = t_c / steps_per_contact with t_c the elastic Hertz contact time at the largest possible approach speed
-// (twice the fastest disk's speed), capped at friction_fraction times the friction branch's stability bound
-// for the lightest pair. Throws InputError when every disk is at rest (no speed sets t_c).
+// (twice the fastest disk's speed v_max), capped at friction_fraction times the friction branch's stability
+// bound for the lightest pair. With a field on, v_max is the field's bound on the speed a disk can reach,
+// v_max^2 = max_i v_i^2 + 2 field.largest_drop() (energy conservation for one disk falling through the
+// largest potential drop in the box; collisions may share energy unevenly, but t_c ~ v^{-1/5} makes dt
+// insensitive to that). Throws InputError when every disk is at rest and no field sets a speed.
 double auto_time_step(const contact::AnyLawParams& law, const State& s, double steps_per_contact,
-                      double friction_fraction);
+                      double friction_fraction, const Field& field = Field{});
 
 }  // namespace gb::sim

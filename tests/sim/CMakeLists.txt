@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 gb_add_test(sim_tests
   SOURCES contact/hertz_viscoelastic_test.cpp collision_test.cpp neighbor_test.cpp walls_test.cpp scene_test.cpp
-          determinism_test.cpp pairs_test.cpp
+          determinism_test.cpp pairs_test.cpp field_test.cpp apparatus_test.cpp relax_test.cpp
   LIBS gb::sim)
 
 # The fast paths of Simulation::advance: batching, fused kicks, cell order, OpenMP threads (docs/performance.md).

@@ -4,6 +4,7 @@
 // round-off where the summation order changed, and bit-identical run to run for a given thread count.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -173,6 +174,48 @@ TEST(FastPaths, ApproachSceneConservesMomentumWithThreads) {
   EXPECT_NEAR(after.momentum_y, before.momentum_y, 1e-12);
   EXPECT_NEAR(after.angular_momentum, before.angular_momentum,
               1e-9 * std::abs(before.angular_momentum) + 1e-12);
+}
+
+TEST(FastPaths, TwoThreadsAddTheFieldToTheirOwnDisksOnly) {
+  // 48 touching disks at rest on the right ramp, the top row in the corner (it is pushed down into the
+  // others): two threads differ from one by the order of the contact-force sums only (round-off), never by a
+  // field force added twice or lost.
+  core::InitialConditions ic;
+  for (int i = 0; i < 48; ++i)
+    ic.push_back(i, 31.0 + 2.0 * (i % 4) + (i / 4 % 2), 12.0 + std::sqrt(3.0) * (i / 4), 0.0, 0.0, 0.0, 1.0);
+  ASSERT_GT(ic.y[47], 30.0);
+  const auto law = contact::HertzViscoelastic::make(10, 1, 0.5);
+  // g = 1e-4 sigma/tau^2 on 8 degree ramps around a 20 x 20 plate in a 40 x 40 box (plate [10, 30]^2)
+  core::FieldSpec spec;
+  spec.enabled = true;
+  spec.g = 1e-4;
+  spec.ramps = {true, 20.0, 20.0, 8.0};
+  const double a_ramp = spec.g * std::sin(8.0 * M_PI / 180.0);
+  const auto run = [&](int threads) {
+    Simulation sim(State::from_initial(ic), Box{40.0, 40.0, true}, law, 0.2);
+    sim.set_field(Field::from_case(spec, core::BoxSpec{40.0, 40.0, core::Walls::specular}));
+    sim.set_threads(threads);
+    sim.advance(400);
+    return sim;
+  };
+  const Simulation one = run(1), two = run(2);
+  const double t = one.time();
+  double dx = 0.0;
+  for (std::size_t i = 0; i < ic.size(); ++i) {
+    const auto a = static_cast<std::size_t>(std::find(one.state().id.begin(), one.state().id.end(), i) -
+                                            one.state().id.begin());
+    const auto b = static_cast<std::size_t>(std::find(two.state().id.begin(), two.state().id.end(), i) -
+                                            two.state().id.begin());
+    dx = std::max(
+        dx, std::abs(one.state().x[a] - two.state().x[b]) + std::abs(one.state().y[a] - two.state().y[b]));
+  }
+  EXPECT_LT(dx, 1e-12);
+  // Contacts are internal: the total momentum is the field's impulse, -48 m a t along x while every disk
+  // stays beyond the plate's edge x = 30 (0.045 sigma of sliding), on both thread counts.
+  for (const Simulation* sim : {&one, &two}) {
+    EXPECT_GT(*std::min_element(sim->state().x.begin(), sim->state().x.end()), 30.0);
+    EXPECT_NEAR(sim->observe().momentum_x, -48.0 * a_ramp * t, 1e-12 * 48.0 * a_ramp * t);
+  }
 }
 
 TEST(FastPaths, MemoryPerDiskIsUnder300Bytes) {

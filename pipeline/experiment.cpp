@@ -136,7 +136,8 @@ nlohmann::json relax_json(const sim::RelaxResult& r) {
 // max_overlap relaxed away, written with the relaxation's report.
 void write_side_state(core::InitialConditions ic, const core::Case& side, const fs::path& dir, bool nominal) {
   if (nominal) std::fill(ic.radius.begin(), ic.radius.end(), 1.0);
-  const auto r = sim::relax_overlaps(ic, side.initial.max_overlap, side.box);
+  // Relaxed to just below max_overlap: the relaxation stops within 1e-10 sigma of its target.
+  const auto r = sim::relax_overlaps(ic, 0.99 * side.initial.max_overlap, side.box);
   if (!r.converged) {
     throw NumericalError(fmt::format("{}: the measured state's overlaps could not be relaxed below {} sigma in {} "
                                      "sweeps (largest left: {} sigma)",

@@ -159,7 +159,7 @@ TEST(CaseApparatus, BadInputNamesFileLineKeyAndExpectation) {
       {with("source = \"release\"", "source = \"clusters\""),
        "initial.release: only used with source = \"release\""},
       {with("source = \"release\"", "source = \"relase\""),
-       "initial.source = \"relase\": expected 'clusters', 'csv' or 'release'"},
+       "initial.source = \"relase\": expected 'clusters', 'csv', 'release' or 'film'"},
   };
   for (const auto& [text, message] : bad) {
     EXPECT_THAT([&] { parse_case(text, "cases/a/case.toml"); }, ThrowsMessage<InputError>(HasSubstr(message)))

@@ -4,7 +4,7 @@
 gb_add_module(piv
   SOURCES frames.cpp render.cpp correlate.cpp piv.cpp piv_run.cpp detect.cpp
   DEPS gb::core
-  PRIVATE_DEPS ${OpenCV_LIBS} nlohmann_json::nlohmann_json fmt::fmt)
+  PRIVATE_DEPS ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt)
 # The integer correlation loop vectorises better at -O2 than at -O3 with GCC (measured: 1.5 us vs 6 us per
 # 16 px window at radius 4), so that one file is built at -O2.
 set_source_files_properties(correlate.cpp PROPERTIES COMPILE_OPTIONS "-O2")

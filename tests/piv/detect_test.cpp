@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <fstream>
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,9 +17,11 @@
 #include <random>
 #include <string>
 
+#include "core/error.hpp"
 #include "piv/detect.hpp"
 #include "piv/frames.hpp"
 #include "piv/render.hpp"
+#include "tests/piv/film.hpp"
 #include "tests/piv/pattern.hpp"
 
 namespace gb::piv {
@@ -116,9 +121,9 @@ TEST_F(Detect, EveryDiskFoundCentresAndVelocitiesOfAKnownState) {
       d.size(), e.found, e.worst_centre / radius, e.rms_centre / radius, e.worst_velocity, e.worst_radius);
   EXPECT_EQ(e.found, d.size());
   EXPECT_EQ(e.matched, d.size());
-  EXPECT_LT(e.worst_centre, 0.05 * radius);
-  EXPECT_LT(e.worst_velocity, 0.02);
-  EXPECT_LT(e.worst_radius, 0.05);
+  EXPECT_LT(e.worst_centre, 0.0015 * radius);  // measured 0.0003 r (Otsu + centroids: 0.0014 r)
+  EXPECT_LT(e.worst_velocity, 0.006);          // measured 0.12 % (0.71 %)
+  EXPECT_LT(e.worst_radius, 0.001);            // measured 0.02 % (0.09 %)
 }
 
 TEST_F(Detect, NoiseAndUnevenLightDegradeGracefully) {
@@ -136,9 +141,102 @@ TEST_F(Detect, NoiseAndUnevenLightDegradeGracefully) {
       e.found, d.size(), e.worst_centre / radius, e.rms_centre / radius, e.worst_velocity, e.worst_radius);
   EXPECT_EQ(e.found, d.size());
   EXPECT_EQ(e.matched, d.size());
-  EXPECT_LT(e.worst_centre, 0.02 * radius);  // measured 0.0085 r (clean: 0.0014 r)
-  EXPECT_LT(e.worst_velocity, 0.03);         // measured 1.2 % (clean: 0.7 %)
-  EXPECT_LT(e.worst_radius, 0.10);           // measured 5.4 % (clean: 0.09 %): the radius degrades most
+  EXPECT_LT(e.worst_centre, 0.011 * radius);  // measured 0.0022 r (Otsu + centroids: 0.0085 r)
+  EXPECT_LT(e.worst_velocity, 0.02);          // measured 0.78 % (1.2 %)
+  EXPECT_LT(e.worst_radius, 0.008);           // measured 0.16 % (5.4 %: Otsu moved with the plate)
+}
+
+// --- the worst film on small frames (480 x 480 px, 12.5 px/cm, r = 0.8 cm = 10 px) ----------------------
+
+constexpr double film_r = 0.8;
+
+std::vector<test::RigidCluster> small_approach(double apart, std::uint32_t seed) {
+  test::RigidCluster l = test::hex_cluster(19, film_r, 0.4, seed);
+  l.cx = 19.2 - 0.5 * apart, l.cy = 19.6, l.vx = 51.0, l.vy = 2.0;
+  test::RigidCluster r = test::hex_cluster(19, film_r, -0.1, seed + 1);
+  r.cx = 19.2 + 0.5 * apart, r.cy = 18.8, r.vx = -48.0, r.vy = -1.0;
+  return {l, r};
+}
+
+test::MemoryFrames small_film(const std::vector<test::RigidCluster>& cs, std::size_t n, std::uint64_t seed) {
+  Camera cam = test::paper_camera();
+  cam.width = cam.height = 480;
+  std::vector<cv::Mat> frames;
+  for (std::size_t k = 0; k < n; ++k)
+    frames.push_back(
+        test::draw(test::scene_at(cs, film_r, static_cast<double>(k) / fps), cam, test::worst_film(seed), k));
+  return test::MemoryFrames(std::move(frames), 12.5, fps);
+}
+
+TEST_F(Detect, TouchingClustersOnTheWorstFilmAndTheirReport) {
+  const auto cs = small_approach(18.0, 41u);
+  test::MemoryFrames frames = small_film(cs, 5, 9);
+  DetectOptions o;
+  o.frames = 4;
+  const DetectResult r = detect_initial_conditions(frames, o);
+  const test::Score s = test::score(test::scene_at(cs, film_r, 0.0), r, film_r);
+  std::printf(
+      "worst film, 2 x 19 disks: found %zu, missed %zu, spurious %zu, merged %zu; centre rms %.4f r max %.4f "
+      "r; radius %.4f; velocity max %.4f; actual/estimated centre %.2f velocity %.2f\n",
+      s.found, s.missed, s.spurious, s.merged, s.centre_rms, s.centre_max, s.radius_max, s.velocity_max,
+      s.centre_ratio, s.velocity_ratio);
+  EXPECT_EQ(s.found, 38u);
+  EXPECT_EQ(s.missed, 0u);
+  EXPECT_EQ(s.spurious, 0u);
+  EXPECT_EQ(s.merged, 0u);
+  EXPECT_LT(s.centre_max, 0.03);
+  EXPECT_LT(s.radius_max, 0.03);
+  EXPECT_LT(s.velocity_max, 0.01);
+  EXPECT_GT(s.centre_ratio, 0.5);
+  EXPECT_LT(s.centre_ratio, 2.0);
+  EXPECT_GT(s.velocity_ratio, 0.5);
+  EXPECT_LT(s.velocity_ratio, 2.0);
+
+  // the report holds what the result holds
+  fs::create_directories(dir_);
+  const fs::path json = dir_ / "detect.json";
+  write_detect_report(json, "memory", r, nullptr);
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(json));
+  EXPECT_EQ(j["counts"]["found"], 38);
+  EXPECT_EQ(j["counts"]["linked"], 38);
+  EXPECT_EQ(j["counts"]["unlinked"], 0);
+  EXPECT_EQ(j["frame"], 0);
+  EXPECT_EQ(j["velocity_frames"][1], 4);
+  double c2 = 0.0, v2 = 0.0, rm = 0.0;
+  for (std::size_t i = 0; i < r.x_cm.size(); ++i) {
+    c2 += r.centre_sigma_cm[i] * r.centre_sigma_cm[i];
+    v2 += r.velocity_sigma_cm_s[i] * r.velocity_sigma_cm_s[i];
+    rm += r.radius_cm[i];
+  }
+  EXPECT_NEAR(j["centre_uncertainty_rms"]["cm"].get<double>(), std::sqrt(c2 / 38.0), 1e-12);
+  EXPECT_NEAR(j["centre_uncertainty_rms"]["sigma"].get<double>(), std::sqrt(c2 / 38.0) / 0.8, 1e-12);
+  EXPECT_NEAR(j["velocity_uncertainty_rms"]["cm_s"].get<double>(), std::sqrt(v2 / 38.0), 1e-12);
+  EXPECT_NEAR(j["radius"]["mean_cm"].get<double>(), rm / 38.0, 1e-12);
+  EXPECT_EQ(j["overlaps"]["count"], r.overlaps.size());
+  EXPECT_FALSE(j.contains("impact"));
+}
+
+TEST(DetectImpact, TheFirstFrameInWhichTheClustersTouch) {
+  auto cs = small_approach(18.0, 43u);
+  const double t0 = test::contact_time(cs[0], cs[1], film_r);
+  cs[1].cx += (3.5 / fps - t0) * (cs[0].vx - cs[1].vx);  // contact half-way between frames 3 and 4
+  const double tc = test::contact_time(cs[0], cs[1], film_r);
+  cs[0].t_stop = cs[1].t_stop = tc;
+  test::MemoryFrames frames = small_film(cs, 6, 13);
+  const ImpactFrame im = find_impact_frame(frames, {});
+  std::printf("impact: true contact %.3f frames, found %zu; gaps", tc * fps, im.contact.value_or(99));
+  for (const double g : im.gap_r)
+    std::printf(" %.3f", g);
+  std::printf(" r\n");
+  ASSERT_TRUE(im.contact.has_value());
+  EXPECT_EQ(*im.contact, static_cast<std::size_t>(std::ceil(tc * fps)));
+  EXPECT_EQ(im.last_before, *im.contact - 1);
+  EXPECT_EQ(im.cluster_disks[0], 19u);
+  EXPECT_EQ(im.cluster_disks[1], 19u);
+  // one cluster only: no impact to find
+  cs.pop_back();
+  test::MemoryFrames one = small_film(cs, 2, 13);
+  EXPECT_THROW(find_impact_frame(one, {}), InputError);
 }
 
 // --- renderer imperfections ------------------------------------------------------------------------------
@@ -212,11 +310,16 @@ TEST(Render, BrightnessSpreadOpacityAndBackgroundLight) {
   op.opacity_min = 0.3;
   op.background = 50.0;
   const cv::Mat mo = test::draw(d, cam, op);
+  double olo = 255.0, ohi = 0.0;
   for (int i = 0; i < 8; ++i) {
     const double v = mo.at<std::uint8_t>(50, 12 + 25 * i);
     EXPECT_GE(v, 50.0 + 0.3 * 205.0 - 0.5);
     EXPECT_LE(v, 255.0);
+    olo = std::min(olo, v), ohi = std::max(ohi, v);
   }
+  // a renderer that ignored the opacity would draw all eight at 255
+  EXPECT_LT(olo, 255.0 - 0.2 * 205.0);
+  EXPECT_GT(ohi - olo, 40.0);
   // background gradient: the blank plate rises linearly from B to B + G across the frame
   Imperfections bg;
   bg.background = 10.0;

@@ -16,8 +16,10 @@
 #pragma once
 
 #include <filesystem>
+#include <vector>
 
 #include "core/case.hpp"
+#include "core/initial_conditions.hpp"
 #include "pipeline/pipeline.hpp"
 
 namespace gb::pipeline {

@@ -289,6 +289,10 @@ class Scene {
     for (std::size_t i = 0; i < disks.size(); ++i) {
       Fit& d = disks[i];
       const Window w = window_of(d, d.r + p.hi() + 4.0, e_);
+      if (w.c1 < w.c0 || w.r1 < w.r0) {  // left the frame
+        lost.push_back(i);
+        continue;
+      }
       // data = E - model + this disk's own model
       cv::Mat own(w.r1 - w.r0 + 1, w.c1 - w.c0 + 1, CV_32F, cv::Scalar(0.0));
       Fit shifted = d;
@@ -324,6 +328,7 @@ class Scene {
       Fit d = disks[i];
       d.s = p.s();
       const Window w = window_of(d, d.r + p.hi() + 4.0, e_);
+      if (w.c1 < w.c0 || w.r1 < w.r0) continue;
       cv::Mat own(w.r1 - w.r0 + 1, w.c1 - w.c0 + 1, CV_32F, cv::Scalar(0.0));
       Fit shifted = d;
       shifted.x -= w.c0, shifted.y -= w.r0;

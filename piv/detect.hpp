@@ -4,14 +4,15 @@
 //
 // One frame (detect_disks):
 //  1. Flat field. A smooth surface (a polynomial of total degree 4 in x, y) is fitted to the plate by
-//     iterated clipping (pixels more than 3 noise sigmas above the surface are disks and leave the fit); the
-//     noise sigma is 1.4826 MAD of the plate about the surface (floor 0.5 grey levels). E = frame - surface.
-//  2. Candidates. E is binarised at max(4 sigma, 0.3 L), L the local disk level (grey dilation, radius r/2,
-//     of E smoothed by 1 px): a threshold per neighbourhood, so a dim disk next to a bright one and the
-//     plate showing through the interstices of a close packing both survive. Local maxima of the binary's
-//     distance transform of at least 0.4 r, kept greedily from the highest with a minimum separation 1.4 r,
-//     are the candidates: a texture pit that punches a hole into a disk moves its maximum but cannot split
-//     it (two maxima of one disk 1.4 r apart are each within 0.3 r of its edge, below 0.4 r).
+//     iterated clipping (samples more than 3 noise sigmas above the median residual are disks and leave the
+//     fit); the noise sigma is 1.4826 MAD of the plate about the surface (floor 0.5 grey levels).
+//     E = frame - surface.
+//  2. Candidates. E smoothed by 0.7 px is binarised at max(4 sigma', 0.3 L), sigma' its noise and L the local
+//     disk level (grey dilation over a square of side r + 1): a threshold per neighbourhood, so a dim disk
+//     next to a bright one and the plate showing through the interstices of a close packing both survive.
+//     Local maxima of the binary's distance transform of at least 0.4 r, kept greedily from the highest with
+//     a minimum separation 1.4 r, are the candidates: a texture pit that punches a hole into a disk moves its
+//     maximum but cannot split it (two maxima of one disk 1.4 r apart are each within 0.3 r of its edge).
 //  3. Refinement by fitting the disks' edges, not their light: every disk is the renderer's anti-aliased
 //     coverage of a circle, clamp(r + 1/2 - d, 0, 1), blurred by a Gaussian of width s, times its own level
 //     A:
@@ -19,20 +20,22 @@
 //        G(u; s) = s [psi((1/2 - u)/s) - psi((-1/2 - u)/s)],  psi(x) = x Phi(x) + phi(x)
 //     (the ramp convolved with N(0, s^2); s -> 0 is the renderer's exact coverage). (c, r, A) of each disk
 //     are fitted by Gauss-Newton to E minus its neighbours' current models (Gauss-Seidel over the disks, as
-//     in crowded-field photometry), with s annealed 1.2 -> 0.6 px, then fitted per disk, then fixed at the
-//     frame's median. The centre depends only on the edge band (dG/dc vanishes inside the disk), and A is a
-//     free parameter, so neither the disk's brightness, its opacity nor its interior texture move it; the
-//     neighbours' edges are subtracted, not cut at a Voronoi line. Fits that lose their disk (A below 3
-//     noise sigmas, r outside [0.6, 1.6] of the frame's median, or a centre within r of a brighter disk's)
-//     are dropped and the rest refitted.
+//     in crowded-field photometry): r held while s anneals 1.2 -> 0.6 px, then s fitted on up to 32 disks and
+//     fixed at their median, then two passes with r free. The centre depends only on the edge band (dG/dc
+//     vanishes inside the disk) and A is free, so neither the disk's brightness, its opacity nor its interior
+//     texture move it; the neighbours' edges are subtracted, not cut at a Voronoi line. Fits that lose their
+//     disk (A below 3 noise sigmas, r outside [0.6, 1.6] of the median, a centre that wandered more than r/2,
+//     or a centre within r of a brighter disk's) are dropped and the rest refitted.
 // Velocities: the disks of the reference frame are linked to those of the other frames by mutual nearest
-// neighbour (gate r for the first link, r/2 about the position predicted by the current velocity after);
+// neighbour (gate r for the first link, r/2 about the position predicted by the current line after);
 // x(t) and y(t) are least-squares lines over the linked frames; the position reported is the line at the
 // reference frame and the velocity its slope. Angular velocity is not measured (written as 0).
-// Error estimates: s^2, the pooled variance of the centres about their lines (per coordinate, all disks,
-// dof = 2 (m - 2) per disk), shrunk per disk towards the pool with 6 dof of prior weight; each disk's
-// single-frame variance is max(that, the fit's formal variance); then sigma_x(t_ref) =
-// s sqrt(1/m + (t_ref - tbar)^2 / S_tt) and sigma_v = s / sqrt(S_tt) (S_tt = sum (t - tbar)^2).
+// Error estimates (one coordinate, 1 sd): random part s^2 from the scatter of the centres about their lines
+// (per disk, dof 2 (m - 2)), shrunk towards the film's pool with 6 dof of prior weight (the pool: the median
+// over the disks of SSR / dof / (1 - 2 / (9 dof))^3, Wilson-Hilferty's median of chi^2, robust to a disk that
+// collided within the frames); systematic part f^2, the single-frame fits' formal variance averaged over the
+// frames (texture and model mismatch that move with the disk). sigma_c^2 = s^2 (1/m + (t_ref - tbar)^2 /
+// S_tt) + f^2, sigma_v^2 = s^2 / S_tt, S_tt = sum (t - tbar)^2.
 #pragma once
 
 #include <cstddef>

@@ -57,8 +57,8 @@ void add_detect_command(CLI::App& app, int& status) {
   cmd->add_option("--sigma-cm", o->det.sigma_cm, "disk radius unit sigma, cm")->capture_default_str();
   cmd->add_option("--sound-speed", o->det.sound_speed_cm_s, "c, cm/s")->capture_default_str();
   cmd->callback([o, ppc, fps, thr, rad, &status] {
-    if (ppc->count()) o->det.px_per_cm = o->imp.px_per_cm = o->px_per_cm;
-    if (fps->count()) o->det.fps = o->imp.fps = o->fps;
+    if (ppc->count()) o->det.px_per_cm = o->px_per_cm;
+    if (fps->count()) o->det.fps = o->fps;
     if (thr->count()) o->det.threshold = o->imp.threshold = o->threshold;
     if (rad->count()) {
       if (!(o->radius_px > 0.0))

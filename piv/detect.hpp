@@ -121,7 +121,6 @@ DetectResult detect_initial_conditions(FrameSource& source, const DetectOptions&
 // (a disk missed in one frame is carried on its prediction for up to two frames). Contact: the smallest gap
 // |c_i - c_j| - r_i - r_j between a disk of one cluster and one of the other falls below contact_gap r.
 struct ImpactOptions {
-  std::optional<double> px_per_cm, fps;
   std::optional<int> threshold;
   std::optional<double> radius_px;
   double link = 2.5;            // r: centres closer than this are one cluster

@@ -18,6 +18,8 @@ namespace {
 // Fall of a PIV pair's energy below the first pair's that marks the impact when the run has no simulation
 // to time it by (compare/inputs.hpp).
 constexpr double piv_impact_drop = 0.02;
+// Pairs before the impact whose mean energy is PIV's E0.
+constexpr std::size_t piv_e0_pairs = 3;
 
 // The simulation's impact: the index of the last observation with no contact before the first with one, or
 // 0 when the first observation already has contacts (then the impact is at t = 0). nullopt when no
@@ -128,10 +130,12 @@ EnergyCurve piv_curve(const RunData& run, const core::TargetSpec& target) {
                     "simulation with a contact: no impact to time the energy from",
                     target.label(), 100.0 * piv_impact_drop, piv.energy.front()));
   }
-  // E0: the mean of the pairs that end (midpoint + half the frame interval) at or before the impact.
+  // E0: the mean of the last (up to) piv_e0_pairs pairs that end (midpoint + half the frame interval) at or
+  // before the impact: the clusters' energy as they meet (an apparatus's clusters are still speeding up on
+  // the ramps earlier in the film).
   double sum = 0.0;
   std::size_t count = 0;
-  for (std::size_t j = 0; j < piv.t.size(); ++j) {
+  for (std::size_t j = piv.t.size(); j-- > 0 && count < piv_e0_pairs;) {
     if (piv.t[j] + 0.5 * piv.frame_interval <= *t_impact) {
       sum += piv.energy[j];
       ++count;

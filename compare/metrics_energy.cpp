@@ -228,12 +228,27 @@ fits::Series fast_regime(const EnergyCurve& curve, const fits::Series& s, const 
     t_jam = nan;
     return s;
   }
-  fits::Series fast;
-  for (std::size_t i = 0; i < s.t.size() && s.t[i] <= 0.5 * t_jam; ++i) {
-    fast.t.push_back(s.t[i]);
-    fast.y.push_back(s.y[i]);
+  // Before t_jam / 2 (the front well inside the clusters) when that holds 10 rows; else up to t_jam, where a
+  // coarse clock (a film's frame rate: "limited by the time resolution of the video", Sec. IV E) still has a
+  // few; never after t_jam, where Sigma is flat and its slope says nothing of the front.
+  const auto before = [&s](double t_end) {
+    fits::Series fast;
+    for (std::size_t i = 0; i < s.t.size() && s.t[i] <= t_end; ++i) {
+      fast.t.push_back(s.t[i]);
+      fast.y.push_back(s.y[i]);
+    }
+    return fast;
+  };
+  fits::Series fast = before(0.5 * t_jam);
+  if (fast.t.size() >= 10) return fast;
+  fast = before(t_jam);
+  if (fast.t.size() < 3) {
+    throw InputError(fmt::format(
+        "{}: Sigma(t) has {} row(s) between the impact and t_jam = {:.4g}: the clock does not resolve the "
+        "jamming front (give a window, or observe more often)",
+        args.target().label(), fast.t.size(), t_jam));
   }
-  return fast.t.size() >= 10 ? fast : s;
+  return fast;
 }
 
 MetricValue sigma_exponent(const RunData& run, const MetricArgs& args) {

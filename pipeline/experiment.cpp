@@ -42,9 +42,19 @@ double seconds_since(clock::time_point t0) {
 // clusters' gaps before the impact are a fraction of a radius.
 constexpr double cluster_link = 2.5;
 
-// Union-find over the disks, linking centres within cluster_link mean radii.
+// Union-find over the disks, linking centres within cluster_link mean radii whose velocities differ by less
+// than a quarter of the spread of the velocities (just before the impact the clusters touch nearly, but move
+// at +v0 and -v0, while a cluster's own disks move together to a few per cent).
 std::vector<int> components(const core::InitialConditions& ic) {
   const std::size_t n = ic.size();
+  double vx_lo = 0.0, vx_hi = 0.0, vy_lo = 0.0, vy_hi = 0.0;
+  if (n > 0) {
+    vx_lo = *std::min_element(ic.vx.begin(), ic.vx.end());
+    vx_hi = *std::max_element(ic.vx.begin(), ic.vx.end());
+    vy_lo = *std::min_element(ic.vy.begin(), ic.vy.end());
+    vy_hi = *std::max_element(ic.vy.begin(), ic.vy.end());
+  }
+  const double dv = 0.25 * std::hypot(vx_hi - vx_lo, vy_hi - vy_lo);
   std::vector<std::size_t> parent(n);
   for (std::size_t i = 0; i < n; ++i)
     parent[i] = i;
@@ -57,7 +67,8 @@ std::vector<int> components(const core::InitialConditions& ic) {
     for (std::size_t j = i + 1; j < n; ++j) {
       const double link = 0.5 * cluster_link * (ic.radius[i] + ic.radius[j]);
       const double dx = ic.x[i] - ic.x[j], dy = ic.y[i] - ic.y[j];
-      if (dx * dx + dy * dy < link * link) parent[find(i)] = find(j);
+      const double du = ic.vx[i] - ic.vx[j], dw = ic.vy[i] - ic.vy[j];
+      if (dx * dx + dy * dy < link * link && du * du + dw * dw <= dv * dv) parent[find(i)] = find(j);
     }
   }
   std::vector<int> label(n);
@@ -292,8 +303,6 @@ PipelineResult run_experiment(const core::Case& c, const fs::path& out_dir, cons
     contact = static_cast<std::size_t>(*e.impact_frame);
   } else {
     piv::ImpactOptions io;
-    io.px_per_cm = e.px_per_cm;
-    io.fps = e.fps;
     found = piv::find_impact_frame(*source, io);
     if (!found->contact) {
       throw InputError(fmt::format(
@@ -336,7 +345,13 @@ PipelineResult run_experiment(const core::Case& c, const fs::path& out_dir, cons
                   impact.vx_a * c.units.sound_speed_cm_s, impact.vx_b * c.units.sound_speed_cm_s,
                   impact.phi_a, impact.phi_b, to_contact * tau_s * 1e3));
   {
+    // The experiment side's case: a plain case of the measured state (so that its folder reads as any run
+    // folder: PIV of a film, on the film's clock, with its impact).
     core::Case ec = c;
+    ec.experiment = core::ExperimentSpec{};
+    ec.targets.clear();
+    ec.initial.source = core::InitialSource::csv;
+    ec.initial.csv_file = fs::absolute(exp_dir / "initial.csv");
     ec.run.impact_time = impact_film_tau;
     core::write_text_atomically(exp_dir / "case.toml", ec.resolved_toml());
     nlohmann::json m{{"film", film.string()},

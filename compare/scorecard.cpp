@@ -50,6 +50,7 @@ nlohmann::json target_json(const TargetScore& ts) {
                    {"pass", s.pass},
                    {"z", number(s.z)},
                    {"status", to_string(s.status)}};
+  if (!t.side.empty()) j["side"] = t.side;
   if (t.baseline_tolerance) j["baseline_tolerance"] = *t.baseline_tolerance;
   if (t.expect == core::Expectation::fail) j["expect"] = "fail";
   if (!t.reason.empty()) j["reason"] = t.reason;
@@ -265,6 +266,7 @@ Scorecard read_scorecard(const std::filesystem::path& file) {
         ts.target.baseline_tolerance = number(tj.at("baseline_tolerance"));
       if (tj.value("expect", "") == "fail") ts.target.expect = core::Expectation::fail;
       ts.target.reason = tj.value("reason", "");
+      ts.target.side = tj.value("side", "");
       ts.target.source = tj.value("source", "simulation") == "piv" ? core::TargetSource::piv
                                                                    : core::TargetSource::simulation;
       ts.target.units = tj.value("units", "reduced") == "physical" ? core::Units::System::physical
@@ -320,7 +322,7 @@ std::string format_table(const Scorecard& card) {
       if (s.status == Status::known_finding || s.status == Status::unexpected_pass) note = t.reason;
       rows.push_back(
           {rank(s.status),
-           {fmt::format("{} ({})", c.name, c.variant), t.metric,
+           {fmt::format("{} ({})", c.name, c.variant), t.side.empty() ? t.metric : fmt::format("{} [{}]", t.metric, t.side),
             fmt::format("{} ± {}", value_text(s.measured.value), value_text(s.measured.uncertainty)),
             expected_text(t), fmt::format("{:.3g}", t.tolerance),
             std::isfinite(s.z) ? fmt::format("{:+.2f}", s.z) : (std::isnan(s.z) ? "-" : "inf"),

@@ -22,8 +22,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A run's folder; an experiment's holds its sides' folders (experiment/piv.h5, model/trajectory.h5).
 bool is_run_folder(const fs::path& d) {
-  return fs::is_regular_file(d / "trajectory.h5") || fs::is_regular_file(d / "pairs.csv");
+  return fs::is_regular_file(d / "trajectory.h5") || fs::is_regular_file(d / "pairs.csv") ||
+         fs::is_regular_file(d / "experiment" / "piv.h5");
 }
 
 // A folder name for the case: its name with anything but [A-Za-z0-9._-] replaced, unique in the report.
@@ -128,6 +130,22 @@ ReportResult write_report(const ReportOptions& options) {
     }
     try {
       const compare::RunData run = compare::load_run(run_dir);
+      if (run.resolved.is_experiment()) {
+        // An experiment: each side's figures (the film's PIV; the model's simulation and film; ...) from its
+        // own run and its own targets, side by side in the case's section (paper Fig. 4(a) against 4(b)).
+        for (const auto& side : run.sides) {
+          compare::CaseScore side_score = c;
+          std::erase_if(side_score.targets, [&](const auto& ts) { return ts.target.side != side.side; });
+          CaseFigures figs = write_case_figures(side, side_score, out, sub + "/" + side.side);
+          for (auto& f : figs.figures) {
+            f.title = fmt::format("{}: {}", side.side, f.title);
+            section.figures.push_back(std::move(f));
+          }
+          for (auto& n : figs.notes)
+            section.notes.push_back(fmt::format("{}: {}", side.side, n));
+        }
+        continue;
+      }
       CaseFigures figs = write_case_figures(run, c, out, sub);
       section.figures = std::move(figs.figures);
       section.notes.insert(section.notes.end(), figs.notes.begin(), figs.notes.end());

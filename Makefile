@@ -6,7 +6,7 @@ JOBS       ?= $(shell nproc)
 CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 GRANBENCH  := $(BUILD)/app/granbench
 
-.PHONY: all setup configure build run test test-fast test-san test-gate suite baseline bench format clean
+.PHONY: all setup configure build build-san run test test-fast test-san test-gate suite baseline bench format clean
 
 all: build
 
@@ -23,9 +23,13 @@ build: setup $(BUILD)/CMakeCache.txt
 run: build
 	@scripts/run_suite.sh $(GRANBENCH)
 
-# Unit, regression and end-to-end tests in the release build, the unit tests again under ASan + UBSan, then the
-# gate: every bundled case's CI variant scored against its targets and the committed baseline.
-test: test-fast test-san test-gate
+# Unit, regression and end-to-end tests in the release build, the unit tests again under ASan + UBSan, and the
+# gate: every bundled case's CI variant scored against its targets and the committed baseline. The gate leaves a
+# core idle part of the time (one case runs longer than the others), so the sanitizer build runs beside it; the
+# tests themselves run alone, as some of them time a signal. -Otarget: each one's output printed in one piece.
+test: test-fast
+	@$(MAKE) --no-print-directory -j2 -Otarget test-gate build-san
+	@$(MAKE) --no-print-directory test-san
 
 test-fast: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE 'bench|heavy'
@@ -36,8 +40,10 @@ $(BUILD_SAN)/CMakeCache.txt: | setup
 	cmake -S . -B $(BUILD_SAN) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=Debug -DGB_SANITIZE=ON -DGB_BUILD_APP=OFF \
 	  -DGB_BUILD_REPORT=OFF -DGB_BUILD_BENCH=OFF
 
-test-san: setup $(BUILD_SAN)/CMakeCache.txt
+build-san: setup $(BUILD_SAN)/CMakeCache.txt
 	cmake --build $(BUILD_SAN) -j $(JOBS)
+
+test-san: build-san
 	cd $(BUILD_SAN) && ctest --output-on-failure -j $(JOBS) -L unit
 
 # One thread per case, so that the values are bit-identical to the committed baseline's on any machine.

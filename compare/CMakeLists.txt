@@ -6,3 +6,5 @@ gb_add_module(compare
           metrics_conservation.cpp score.cpp scorecard.cpp
   DEPS gb::core gb::fits nlohmann_json::nlohmann_json
   PRIVATE_DEPS HDF5::HDF5)
+# Its file-local constants share names with metrics_energy.cpp's: compiled outside the unity build.
+set_source_files_properties(metrics_velocity.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

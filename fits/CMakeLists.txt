@@ -14,3 +14,10 @@ if(GB_BUILD_BENCH AND TARGET benchmark::benchmark)
   target_link_libraries(bench_fits PRIVATE gb::fits GSL::gsl benchmark::benchmark)
   gb_warnings(bench_fits)
 endif()
+
+# Under the sanitizers the fits' bootstraps (thousands of resamples) dominate the unit tests' time: at -O1 they
+# run several times faster (Tail.BootstrapAgreesWithFisherAndSystematicsAreCombined: 23 s -> 3 s), for ~9 s more
+# compile time.
+if(GB_SANITIZE)
+  target_compile_options(gb_fits PRIVATE -O1)
+endif()

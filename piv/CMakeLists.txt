@@ -8,6 +8,9 @@ gb_add_module(piv
 # The integer correlation loop vectorises better at -O2 than at -O3 with GCC (measured: 1.5 us vs 6 us per
 # 16 px window at radius 4), so that one file is built at -O2.
 set_source_files_properties(correlate.cpp PROPERTIES COMPILE_OPTIONS "-O2")
+# PivEngine::Impl holds file-local types, which GCC rejects (-Wsubobject-linkage) in an included file: compiled
+# outside the unity build.
+set_source_files_properties(piv.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 if(GB_BUILD_BENCH)
   find_package(benchmark QUIET)

@@ -15,3 +15,5 @@ if(TARGET granbench)
                                                          GB_PIV_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   add_dependencies(piv_collision_tests granbench)
 endif()
+# File-local names shared with piv_test.cpp: compiled outside the unity build.
+set_source_files_properties(detect_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

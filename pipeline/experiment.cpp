@@ -34,9 +34,6 @@ namespace {
 
 using clock = std::chrono::steady_clock;
 
-double seconds_since(clock::time_point t0) {
-  return std::chrono::duration<double>(clock::now() - t0).count();
-}
 
 // Centres closer than this (in radii) belong to one cluster: touching disks are 2 radii apart, and the
 // clusters' gaps before the impact are a fraction of a radius.

@@ -10,20 +10,13 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/version.hpp"
+#include "pipeline/process.hpp"
 #include "piv/piv_run.hpp"
 #include "sim/run.hpp"
 
 namespace gb::pipeline {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
 
 piv::RenderOptions render_options(const core::Case& c) {
   const double tau_s = c.units.tau_s();

@@ -11,6 +11,7 @@
 #include "core/error.hpp"
 #include "pipeline/experiment.hpp"
 #include "pipeline/film.hpp"
+#include "pipeline/process.hpp"
 #include "sim/pairs.hpp"
 #include "sim/run.hpp"
 
@@ -19,10 +20,6 @@ namespace gb::pipeline {
 namespace {
 
 using clock = std::chrono::steady_clock;
-
-double seconds_since(clock::time_point t0) {
-  return std::chrono::duration<double>(clock::now() - t0).count();
-}
 
 }  // namespace
 

@@ -8,12 +8,18 @@
 #include <sys/types.h>
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
 
 namespace gb::pipeline {
+
+// Wall time since t0, s (the stages' times in a scorecard).
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 // Starts argv[0] with argv, stdout and stderr to `log` (truncated), stdin from /dev/null. Throws IoError.
 pid_t spawn(const std::vector<std::string>& argv, const std::filesystem::path& log);

@@ -74,8 +74,7 @@ EnergyCurve simulation_curve(const RunData& run, const core::TargetSpec& target)
   }
   const auto e_r = [&](std::size_t i) { return obs.E_R.empty() ? 0.0 : obs.E_R[i]; };
   EnergyCurve c;
-  const double t_impact =
-      measured ? *measured : ((*row == 0 && obs.contacts[0] > 0.0) ? 0.0 : obs.t[*row]);
+  const double t_impact = measured ? *measured : ((*row == 0 && obs.contacts[0] > 0.0) ? 0.0 : obs.t[*row]);
   c.E0 = obs.E_T[*row] + e_r(*row);
   if (!(c.E0 > 0.0) || !std::isfinite(c.E0)) {
     throw InputError(

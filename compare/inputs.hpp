@@ -3,9 +3,10 @@
 // units and with the time origin at the impact (docs/compare.md, "Inputs").
 //
 //   impact  the case's run.impact_time when it was measured (an experiment's film, and the model run from the
-//           state measured on it); otherwise simulation: the last observation with no contact before the first with one (0 when the first
-//           observation already has contacts); PIV: the simulation's impact of the same run when there is
-//           one, else the first pair whose energy has fallen 2 % below the first pair's.
+//           state measured on it); otherwise simulation: the last observation with no contact before the
+//           first with one (0 when the first observation already has contacts); PIV: the simulation's impact
+//           of the same run when there is one, else the first pair whose energy has fallen 2 % below the
+//           first pair's.
 //   E0      simulation: E_T + E_R at the impact; PIV: the mean energy of the last 3 pairs that end before
 //           the impact (the first pair when none does).
 //   v0      the clusters' speed of the case; for a CSV or film without clusters, the RMS speed at the impact.

@@ -72,9 +72,10 @@ KeySpec reference_source_key() {
 
 core::TargetSpec reference_target(const MetricArgs& args) {
   if (!args.text("reference_side").empty()) {
-    throw InputError(fmt::format("{}: reference_side = \"{}\" names a side of an experiment case, and this "
-                                 "case has no sides",
-                                 args.target().label(), args.text("reference_side")));
+    throw InputError(
+        fmt::format("{}: reference_side = \"{}\" names a side of an experiment case, and this "
+                    "case has no sides",
+                    args.target().label(), args.text("reference_side")));
   }
   core::TargetSpec t = args.target();
   const std::string source = args.text("reference_source");

@@ -293,9 +293,10 @@ RunData load_folder(const fs::path& dir, core::Case resolved) {
 RunData load_side(const fs::path& dir, const std::string& side) {
   const fs::path sd = dir / side;
   if (!fs::exists(sd / "case.toml")) {
-    throw InputError(fmt::format("{}: the experiment's side \"{}\" is missing (no {}): run `granbench "
-                                 "pipeline` on the case first",
-                                 dir.string(), side, (sd / "case.toml").string()));
+    throw InputError(
+        fmt::format("{}: the experiment's side \"{}\" is missing (no {}): run `granbench "
+                    "pipeline` on the case first",
+                    dir.string(), side, (sd / "case.toml").string()));
   }
   RunData r = load_folder(sd, core::load_case(sd / "case.toml"));
   r.side = side;
@@ -331,8 +332,9 @@ RunData load_run(const fs::path& dir, const std::optional<fs::path>& case_file,
   const bool has_pairs = fs::exists(dir / "pairs.csv");
   const bool has_case = case_file.has_value() || fs::exists(dir / "case.toml");
   if (!has_trajectory && !has_pairs && !has_case) {
-    throw InputError(fmt::format(
-        "{}: not a run folder: no trajectory.h5, pairs.csv or piv.h5 (run `granbench run` first)", dir.string()));
+    throw InputError(
+        fmt::format("{}: not a run folder: no trajectory.h5, pairs.csv or piv.h5 (run `granbench run` first)",
+                    dir.string()));
   }
   core::Case resolved = read_case(dir, case_file, case_options, has_trajectory);
   if (resolved.is_experiment()) {
@@ -344,9 +346,9 @@ RunData load_run(const fs::path& dir, const std::optional<fs::path>& case_file,
     return run;
   }
   if (!has_trajectory && !has_pairs && !fs::exists(dir / "piv.h5")) {
-    throw InputError(fmt::format(
-        "{}: not a run folder: no trajectory.h5, pairs.csv or piv.h5 (run `granbench run` first)",
-        dir.string()));
+    throw InputError(
+        fmt::format("{}: not a run folder: no trajectory.h5, pairs.csv or piv.h5 (run `granbench run` first)",
+                    dir.string()));
   }
   return load_folder(dir, std::move(resolved));
 }

@@ -83,9 +83,10 @@ struct RunData {
   const RunData* find_side(const std::string& name) const;
 };
 
-// Reads a run folder. An experiment case's folder holds its sides' folders (docs/formats.md). The case is `case_file` when given (its variant `variant`), else DIR/case.toml, else
-// the case echoed in DIR/trajectory.h5. Throws InputError naming the folder and what is missing (no
-// trajectory.h5 nor pairs.csv: "not a run folder").
+// Reads a run folder. An experiment case's folder holds its sides' folders (docs/formats.md). The case is
+// `case_file` when given (its variant `variant`), else DIR/case.toml, else the case echoed in
+// DIR/trajectory.h5. Throws InputError naming the folder and what is missing (no trajectory.h5 nor pairs.csv:
+// "not a run folder").
 RunData load_run(const std::filesystem::path& dir, const std::optional<std::filesystem::path>& case_file = {},
                  const core::CaseOptions& case_options = {});
 

@@ -322,7 +322,8 @@ std::string format_table(const Scorecard& card) {
       if (s.status == Status::known_finding || s.status == Status::unexpected_pass) note = t.reason;
       rows.push_back(
           {rank(s.status),
-           {fmt::format("{} ({})", c.name, c.variant), t.side.empty() ? t.metric : fmt::format("{} [{}]", t.metric, t.side),
+           {fmt::format("{} ({})", c.name, c.variant),
+            t.side.empty() ? t.metric : fmt::format("{} [{}]", t.metric, t.side),
             fmt::format("{} ± {}", value_text(s.measured.value), value_text(s.measured.uncertainty)),
             expected_text(t), fmt::format("{:.3g}", t.tolerance),
             std::isfinite(s.z) ? fmt::format("{:+.2f}", s.z) : (std::isnan(s.z) ? "-" : "inf"),

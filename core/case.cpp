@@ -30,11 +30,10 @@ constexpr Choice<ClusterShape> shape_choices[] = {{"circle", ClusterShape::circl
 constexpr Choice<Packing> packing_choices[] = {{"hex_expanded", Packing::hex_expanded},
                                                {"random_sequential", Packing::random_sequential},
                                                {"hex_vacancies", Packing::hex_vacancies}};
-constexpr Choice<InitialSource> source_choices[] = {
-    {"clusters", InitialSource::clusters},
-    {"csv", InitialSource::csv},
-    {"release", InitialSource::release},
-    {"film", InitialSource::film}};
+constexpr Choice<InitialSource> source_choices[] = {{"clusters", InitialSource::clusters},
+                                                    {"csv", InitialSource::csv},
+                                                    {"release", InitialSource::release},
+                                                    {"film", InitialSource::film}};
 constexpr Choice<RampSide> side_choices[] = {{"left", RampSide::left},
                                              {"right", RampSide::right},
                                              {"bottom", RampSide::bottom},
@@ -418,8 +417,7 @@ void parse_film(Section s, const Units& u, FilmSpec& f) {
                        "must be in [0, 1): disk brightness is uniform in [1 - spread, 1]");
     }
     m.opacity_min = imp->number("opacity_min", 1.0, Accept::positive);
-    if (m.opacity_min > 1.0)
-      throw imp->error(imp->find("opacity_min"), "opacity_min", "must be in (0, 1]");
+    if (m.opacity_min > 1.0) throw imp->error(imp->find("opacity_min"), "opacity_min", "must be in (0, 1]");
     m.background = imp->number("background", 0.0, Accept::non_negative);
     m.background_gradient = imp->number("background_gradient", 0.0, Accept::non_negative);
     m.vignette = imp->number("vignette", 0.0, Accept::non_negative);
@@ -669,12 +667,13 @@ void apply_model_side(toml::table& root, const std::string& file, const CaseOpti
   }
   if (models != nullptr) {
     for (auto&& [name, table] : *models) {
-      const auto where = fmt::format("{}:{}: experiment.models.{}", file, table.source().begin.line, name.str());
+      const auto where =
+          fmt::format("{}:{}: experiment.models.{}", file, table.source().begin.line, name.str());
       if (!table.is_table()) throw InputError(where + ": expected a table");
       for (const char* reserved : {"experiment", "model", "true_state"}) {
         if (name.str() == reserved) {
-          throw InputError(fmt::format("{}: \"{}\" names a side of every experiment case; choose another name",
-                                       where, reserved));
+          throw InputError(fmt::format(
+              "{}: \"{}\" names a side of every experiment case; choose another name", where, reserved));
         }
       }
       const auto* why = table.as_table()->get("why");
@@ -857,24 +856,26 @@ Case parse_case(std::string_view text, const std::filesystem::path& file_for_mes
       bool applies = true;
       auto t = parse_target(ts, static_cast<int>(i), c.units, c.variant, file_for_messages, applies);
       if (!c.is_experiment() && !t.side.empty()) {
-        throw InputError(fmt::format("{}:{}: {}: side = \"{}\": only an experiment case ([experiment]) has sides",
-                                     file, t.line, t.label(), t.side));
+        throw InputError(
+            fmt::format("{}:{}: {}: side = \"{}\": only an experiment case ([experiment]) has sides", file,
+                        t.line, t.label(), t.side));
       }
       if (c.is_experiment()) {
         if (t.side.empty()) t.side = "model";
         const auto sides = c.sides();
         if (std::find(sides.begin(), sides.end(), t.side) == sides.end()) {
-          throw InputError(fmt::format("{}:{}: {}: side = \"{}\": not a side of this case{}; it has {}", file,
-                                       t.line, t.label(), t.side,
-                                       did_you_mean(t.side, std::vector<std::string_view>(sides.begin(), sides.end())),
-                                       quoted_list(std::vector<std::string_view>(sides.begin(), sides.end()))));
+          throw InputError(fmt::format(
+              "{}:{}: {}: side = \"{}\": not a side of this case{}; it has {}", file, t.line, t.label(),
+              t.side, did_you_mean(t.side, std::vector<std::string_view>(sides.begin(), sides.end())),
+              quoted_list(std::vector<std::string_view>(sides.begin(), sides.end()))));
         }
         if (t.side == "experiment" && t.source != TargetSource::piv) {
           throw InputError(fmt::format(
               "{}:{}: {}: side = \"experiment\" is measured by PIV only: expected source = \"piv\"", file,
               t.line, t.label()));
         }
-        if (t.source == TargetSource::piv && t.side != "experiment" && (t.side != "model" || !c.film.enabled)) {
+        if (t.source == TargetSource::piv && t.side != "experiment" &&
+            (t.side != "model" || !c.film.enabled)) {
           throw InputError(fmt::format(
               "{}:{}: {}: source = \"piv\" on side \"{}\": only the experiment and the filmed model "
               "([film]) have PIV",
@@ -989,20 +990,21 @@ std::string Case::resolved_toml() const {
   root.insert("run", std::move(r));
   if (film.enabled) {
     const auto& m = film.imperfections;
-    root.insert("film", toml::table{{"px_per_cm", film.px_per_cm},
-                                    {"size", toml::array{film.width, film.height}},
-                                    {"start", film.start},
-                                    {"imperfections", toml::table{{"texture", m.texture},
-                                                                  {"texture_spots", m.texture_spots},
-                                                                  {"noise", m.noise},
-                                                                  {"brightness_spread", m.brightness_spread},
-                                                                  {"opacity_min", m.opacity_min},
-                                                                  {"background", m.background},
-                                                                  {"background_gradient", m.background_gradient},
-                                                                  {"vignette", m.vignette},
-                                                                  {"exposure", m.exposure},
-                                                                  {"blur_samples", m.blur_samples},
-                                                                  {"seed", static_cast<std::int64_t>(m.seed)}}}});
+    root.insert("film",
+                toml::table{{"px_per_cm", film.px_per_cm},
+                            {"size", toml::array{film.width, film.height}},
+                            {"start", film.start},
+                            {"imperfections", toml::table{{"texture", m.texture},
+                                                          {"texture_spots", m.texture_spots},
+                                                          {"noise", m.noise},
+                                                          {"brightness_spread", m.brightness_spread},
+                                                          {"opacity_min", m.opacity_min},
+                                                          {"background", m.background},
+                                                          {"background_gradient", m.background_gradient},
+                                                          {"vignette", m.vignette},
+                                                          {"exposure", m.exposure},
+                                                          {"blur_samples", m.blur_samples},
+                                                          {"seed", static_cast<std::int64_t>(m.seed)}}}});
   }
   if (experiment.enabled) {
     const auto& e = experiment;

@@ -161,9 +161,9 @@ struct ExperimentSpec {
   int detect_frames = 5;            // frames before the impact used for velocities
   int ensemble = 0;                 // model runs from measured states perturbed within detect's errors
   std::uint64_t ensemble_seed = 1;
-  bool true_state = true;                  // reconstructions: also run from the apparatus's true state
-  std::vector<std::string> models;         // [experiment.models.<name>]: further model sides
-  std::vector<std::string> models_why;     // each one's `why`
+  bool true_state = true;               // reconstructions: also run from the apparatus's true state
+  std::vector<std::string> models;      // [experiment.models.<name>]: further model sides
+  std::vector<std::string> models_why;  // each one's `why`
 };
 
 // [pairs]: isolated two-disk collisions (paper Sec. IV A), each its own short run, instead of a scene.

@@ -34,7 +34,6 @@ namespace {
 
 using clock = std::chrono::steady_clock;
 
-
 // Centres closer than this (in radii) belong to one cluster: touching disks are 2 radii apart, and the
 // clusters' gaps before the impact are a fraction of a radius.
 constexpr double cluster_link = 2.5;
@@ -147,9 +146,10 @@ void write_side_state(core::InitialConditions ic, const core::Case& side, const 
   // Relaxed to just below max_overlap: the relaxation stops within 1e-10 sigma of its target.
   const auto r = sim::relax_overlaps(ic, 0.99 * side.initial.max_overlap, side.box);
   if (!r.converged) {
-    throw NumericalError(fmt::format("{}: the measured state's overlaps could not be relaxed below {} sigma in {} "
-                                     "sweeps (largest left: {} sigma)",
-                                     dir.string(), side.initial.max_overlap, r.iterations, r.after.max_overlap));
+    throw NumericalError(
+        fmt::format("{}: the measured state's overlaps could not be relaxed below {} sigma in {} "
+                    "sweeps (largest left: {} sigma)",
+                    dir.string(), side.initial.max_overlap, r.iterations, r.after.max_overlap));
   }
   core::write_initial_csv(dir / "initial.csv", ic, side.units, false);
   core::write_text_atomically(dir / "relax.json", relax_json(r).dump(2) + "\n");
@@ -195,8 +195,8 @@ ImpactEstimate estimate_impact(const core::InitialConditions& ic) {
   for (std::size_t i = 0; i < ic.size(); ++i)
     for (int k = 0; k < 2; ++k)
       if (label[i] == by_size[static_cast<std::size_t>(k)].second) mean_x[k] += ic.x[i];
-  const bool swap = mean_x[0] / static_cast<double>(by_size[0].first) >
-                    mean_x[1] / static_cast<double>(by_size[1].first);
+  const bool swap =
+      mean_x[0] / static_cast<double>(by_size[0].first) > mean_x[1] / static_cast<double>(by_size[1].first);
   const int la = by_size[swap ? 1 : 0].second, lb = by_size[swap ? 0 : 1].second;
   std::vector<std::size_t> a, b;
   for (std::size_t i = 0; i < ic.size(); ++i) {
@@ -283,7 +283,8 @@ PipelineResult run_experiment(const core::Case& c, const fs::path& out_dir, cons
     stage_s["film"] = seconds_since(t);
   }
   if (!fs::exists(film)) {
-    throw InputError(fmt::format("{}: experiment.film = \"{}\": no such file or folder", where, film.string()));
+    throw InputError(
+        fmt::format("{}: experiment.film = \"{}\": no such file or folder", where, film.string()));
   }
   auto source = piv::open_frames(film);
   const piv::FrameInfo camera = piv::apply_camera_flags(
@@ -336,11 +337,12 @@ PipelineResult run_experiment(const core::Case& c, const fs::path& out_dir, cons
   // the film says holds it.
   const double to_contact = std::clamp(impact.time_to_contact, 0.0, frame_tau);
   const double impact_film_tau = measured.time_s / tau_s + to_contact;
-  log(fmt::format("detect: {} disks at frame {} (t = {:.3f} s; first contact in frame {}), clusters of {} and "
-                  "{} disks at {:.1f} and {:.1f} cm/s, phi {:.3f} and {:.3f}; impact {:.2f} ms later",
-                  measured.ic.size(), measured.frame, measured.time_s, contact, impact.n_a, impact.n_b,
-                  impact.vx_a * c.units.sound_speed_cm_s, impact.vx_b * c.units.sound_speed_cm_s,
-                  impact.phi_a, impact.phi_b, to_contact * tau_s * 1e3));
+  log(fmt::format(
+      "detect: {} disks at frame {} (t = {:.3f} s; first contact in frame {}), clusters of {} and "
+      "{} disks at {:.1f} and {:.1f} cm/s, phi {:.3f} and {:.3f}; impact {:.2f} ms later",
+      measured.ic.size(), measured.frame, measured.time_s, contact, impact.n_a, impact.n_b,
+      impact.vx_a * c.units.sound_speed_cm_s, impact.vx_b * c.units.sound_speed_cm_s, impact.phi_a,
+      impact.phi_b, to_contact * tau_s * 1e3));
   {
     // The experiment side's case: a plain case of the measured state (so that its folder reads as any run
     // folder: PIV of a film, on the film's clock, with its impact).
@@ -404,8 +406,9 @@ PipelineResult run_experiment(const core::Case& c, const fs::path& out_dir, cons
     const auto& times = traj.frame_times();
     const auto it = std::lower_bound(times.begin(), times.end(), t_app - 1e-6 * frame_tau);
     if (it == times.end() || std::abs(*it - t_app) > 1e-3 * frame_tau) {
-      throw InputError(fmt::format("{}: the apparatus trajectory has no frame at t = {} tau (the film's frame {})",
-                                   (apparatus_dir / "trajectory.h5").string(), t_app, measured.frame));
+      throw InputError(
+          fmt::format("{}: the apparatus trajectory has no frame at t = {} tau (the film's frame {})",
+                      (apparatus_dir / "trajectory.h5").string(), t_app, measured.frame));
     }
     const core::Frame f = traj.frame(static_cast<std::size_t>(it - times.begin()));
     core::InitialConditions truth;

@@ -10,8 +10,8 @@
 //   model/      the case's model (the paper's: specular walls at the plate's edges) run from the measured
 //               state, relaxed where measured centres overlap (relax.json), filmed and measured by the same
 //               PIV; model/ensemble/<k>/: runs from measured states perturbed within detection's errors
-//   <name>/     each [experiment.models.<name>] side (e.g. the apparatus's ramps and tilt), from the same state
-//   true_state/ a reconstruction's model run from the apparatus's true state at the same instant
+//   <name>/     each [experiment.models.<name>] side (e.g. the apparatus's ramps and tilt), from the same
+//   state true_state/ a reconstruction's model run from the apparatus's true state at the same instant
 //   scorecard   every target on its side (compare::evaluate_in_case)
 #pragma once
 

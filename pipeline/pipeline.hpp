@@ -24,7 +24,7 @@ struct PipelineControl {
   // The granbench command, to run an experiment's model runs in parallel processes (`granbench run`); empty:
   // they run one after the other in this process.
   std::filesystem::path executable;
-  core::CaseOptions case_options;   // how the case was loaded (an experiment reloads it for its model sides)
+  core::CaseOptions case_options;    // how the case was loaded (an experiment reloads it for its model sides)
   std::filesystem::path film_cache;  // apparatus films; empty: films/ beside the run folder
 };
 

@@ -87,7 +87,8 @@ std::vector<int> run_commands(const std::vector<Command>& commands, int jobs, co
       if (errno == EINTR) continue;
       throw IoError(fmt::format("waiting for a child process: {}", std::strerror(errno)));
     }
-    const auto it = std::find_if(running.begin(), running.end(), [pid](const Running& r) { return r.pid == pid; });
+    const auto it =
+        std::find_if(running.begin(), running.end(), [pid](const Running& r) { return r.pid == pid; });
     if (it == running.end()) continue;
     const int code = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
     codes[it->index] = code;

@@ -28,9 +28,10 @@ core::InitialConditions initial_conditions(const core::Case& c, SceneReport* rep
       report->smallest_gap = smallest_gap(ic);
     }
   } else if (c.initial.source == core::InitialSource::film) {
-    throw InputError(fmt::format("{}: an experiment case: its initial state is measured on its film, so it runs "
-                                 "through `granbench pipeline` (docs/cases.md, [experiment])",
-                                 where));
+    throw InputError(
+        fmt::format("{}: an experiment case: its initial state is measured on its film, so it runs "
+                    "through `granbench pipeline` (docs/cases.md, [experiment])",
+                    where));
   } else if (c.initial.source == core::InitialSource::release) {
     ic = generate_release(c.initial.release, c.box, c.field, c.file.string(), report);
   } else {

@@ -250,9 +250,9 @@ TEST(LoadRun, AFolderWithoutRunFilesIsNotARunFolder) {
   const auto dir = fresh_dir("empty");
   write_text(dir / "case.toml", scene_case("x"));
   EXPECT_THAT([&] { load_run(dir); },
-              ThrowsMessage<InputError>(HasSubstr(dir.string() +
-                                                  ": not a run folder: no trajectory.h5, pairs.csv or piv.h5 (run "
-                                                  "`granbench run` first)")));
+              ThrowsMessage<InputError>(
+                  HasSubstr(dir.string() + ": not a run folder: no trajectory.h5, pairs.csv or piv.h5 (run "
+                                           "`granbench run` first)")));
   fs::remove_all(dir);
 }
 

@@ -125,7 +125,8 @@ TEST(CaseExperiment, BadExperimentsNameTheKey) {
   fails(with("ensemble = 3", "ensemble = -1"), "experiment.ensemble = -1: must be >= 0");
   fails(with("ensemble = 3", "impact_frame = 0"), "experiment.impact_frame = 0: expected \"auto\"");
   fails(with("ensemble = 3", "detect_frames = 1"), "experiment.detect_frames = 1: must be >= 2");
-  fails(with("plate_origin = [25.0, 25.0]", "plate_origin = [25.0]"), "/cases/e/case.toml:6: experiment.plate_origin = an array: expected [x, y]");
+  fails(with("plate_origin = [25.0, 25.0]", "plate_origin = [25.0]"),
+        "/cases/e/case.toml:6: experiment.plate_origin = an array: expected [x, y]");
   fails(with("why = \"the apparatus's ramps\"\n", ""), "experiment.models.ramps.why: missing");
   fails(with("[experiment.models.ramps]", "[experiment.models.model]"),
         "\"model\" names a side of every experiment case");

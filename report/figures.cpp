@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <numbers>
@@ -502,6 +503,100 @@ bool collapse_curve(const compare::RunData& run, const compare::CaseScore& score
     return !out.x.empty();
   }
   return false;
+}
+
+bool experiment_sigma(const compare::RunData& run, const std::string& case_name, ExperimentSigma& out) {
+  if (!run.resolved.is_experiment()) return false;
+  const auto* film = run.find_side("experiment");
+  const auto* model = run.find_side("model");
+  if (film == nullptr || model == nullptr || !film->piv || !model->sim) return false;
+  try {
+    const auto s_film = compare::sigma_series(
+        compare::energy_curve(*film, plot_spec(core::Units::System::physical, core::TargetSource::piv)));
+    const auto s_model = compare::sigma_series(compare::energy_curve(
+        *model, plot_spec(core::Units::System::physical, core::TargetSource::simulation)));
+    out.case_name = case_name;
+    out.t_film = s_film.t;
+    out.sigma_film = s_film.y;
+    out.t_model = s_model.t;
+    out.sigma_model = s_model.y;
+  } catch (const Error&) {
+    return false;
+  }
+  return !out.t_film.empty() && !out.t_model.empty();
+}
+
+Figure write_experiments_sigma_figure(const std::vector<ExperimentSigma>& curves, const fs::path& report_dir,
+                                      const std::string& subdir) {
+  FigureFiles f(report_dir, subdir, "experiments_sigma");
+  f.figure.title = fmt::format("Σ(t) of the {} experiments averaged (paper Fig. 6(a))", curves.size());
+  double t_end = std::numeric_limits<double>::infinity();
+  for (const auto& c : curves)
+    t_end = std::min({t_end, c.t_film.back(), c.t_model.back()});
+  // Linear interpolation of (t, y) at x; NaN outside.
+  const auto at = [](const std::vector<double>& t, const std::vector<double>& y, double x) {
+    if (t.empty() || x < t.front() || x > t.back()) return std::numeric_limits<double>::quiet_NaN();
+    const auto it = std::lower_bound(t.begin(), t.end(), x);
+    const auto j = static_cast<std::size_t>(it - t.begin());
+    if (j == 0) return y.front();
+    const double w = (x - t[j - 1]) / (t[j] - t[j - 1]);
+    return y[j - 1] + w * (y[j] - y[j - 1]);
+  };
+  std::vector<double> grid, mean, sd, lo, hi;
+  const double t0 = 0.005;
+  for (int k = 0; t_end > t0; ++k) {
+    const double t = t0 * std::pow(10.0, 0.05 * k);
+    if (t > t_end) break;
+    double sum = 0.0, sum2 = 0.0, mn = std::numeric_limits<double>::infinity(), mx = -mn;
+    std::size_t n = 0;
+    for (const auto& c : curves) {
+      const double a = at(c.t_film, c.sigma_film, t);
+      const double b = at(c.t_model, c.sigma_model, t);
+      if (std::isfinite(a)) {
+        sum += a;
+        sum2 += a * a;
+        ++n;
+      }
+      if (std::isfinite(b)) {
+        mn = std::min(mn, b);
+        mx = std::max(mx, b);
+      }
+    }
+    if (n == 0 || !std::isfinite(mn)) continue;
+    const double m = sum / static_cast<double>(n);
+    grid.push_back(t);
+    mean.push_back(m);
+    sd.push_back(n > 1 ? std::sqrt(std::max(0.0, (sum2 - static_cast<double>(n) * m * m) /
+                                                     static_cast<double>(n - 1)))
+                       : 0.0);
+    lo.push_back(mn);
+    hi.push_back(mx);
+  }
+  if (grid.empty()) throw InputError("experiments_sigma: the experiments' curves have no common time");
+  const auto file = f.csv("mean", {{"t_s", grid},
+                               {"sigma_film_mean", mean},
+                               {"sigma_film_sd", sd},
+                               {"sigma_model_min", lo},
+                               {"sigma_model_max", hi}});
+  std::string names;
+  for (const auto& c : curves)
+    names += (names.empty() ? "" : ", ") + c.case_name;
+  f.figure.caption = fmt::format(
+      "{}: points, the films' mean Σ (PIV, interpolated linearly between each film's frame pairs) with one "
+      "standard deviation; band, the models' minimum to maximum "
+      "(the paper's model from each film's measured state); dashed, t^(3/2) through the films' mean at 10 ms.",
+      names);
+  const double anchor = at(grid, mean, 0.01);
+  const std::string guide = std::isfinite(anchor) && anchor > 0.0
+                                ? fmt::format("g(x) = {} * (x / 0.01)**1.5\n", g(anchor))
+                                : std::string("g(x) = NaN\n");
+  return f.finish(fmt::format(
+      "set logscale xy\nset format y '10^{{%L}}'\nset xlabel 't since the impact (s)'\n"
+      "set ylabel 'Σ = 1 - E_T/E_0'\nset key bottom right\nset yrange [0.01:1.2]\n{}"
+      "plot '{}' skip 1 using 1:4:5 with filledcurves lc rgb '#f4a6a6' title 'model: min-max', "
+      "'{}' skip 1 using 1:2:3 with yerrorbars pt 7 ps 0.6 lc rgb 'black' title 'film: mean ± sd', "
+      "g(x) with lines dt 2 lc rgb '#555555' title 't^{{3/2}}'\n",
+      guide, file, file));
 }
 
 Figure write_collapse_figure(const std::vector<CollapseCurve>& curves, const fs::path& report_dir,

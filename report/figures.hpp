@@ -88,6 +88,21 @@ struct CollapseCurve {
   double phi0 = 0.0, phi_j = 0.0;
 };
 
+// Fig. 6(a): Sigma(t) of the experiments averaged. Per experiment case of the suite, the film's Sigma (its
+// experiment side, PIV) and the model's (its model side, simulation), in s since each one's impact.
+struct ExperimentSigma {
+  std::string case_name;
+  std::vector<double> t_film, sigma_film;    // s, 1 - E_T/E0
+  std::vector<double> t_model, sigma_model;  // s
+};
+// False when the run is not an experiment or a side's curve cannot be read.
+bool experiment_sigma(const compare::RunData& run, const std::string& case_name, ExperimentSigma& out);
+// On log-spaced times from 5 ms to the shortest curve's end: the films' mean Sigma with one standard deviation
+// as error bars, and the models' minimum-maximum band (the paper's Fig. 6(a) draws the same), written into
+// REPORT_DIR/<subdir>/experiments_sigma.{gp,png,csv}.
+Figure write_experiments_sigma_figure(const std::vector<ExperimentSigma>& curves, const std::filesystem::path& report_dir,
+                                      const std::string& subdir);
+
 // The curve of a case that has a simulated sigma_prefactor_ratio target (its a, v0, phi0 from the scorecard's
 // details); false when the case has none or its data cannot give it.
 bool collapse_curve(const compare::RunData& run, const compare::CaseScore& score, CollapseCurve& out);

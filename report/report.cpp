@@ -117,6 +117,7 @@ ReportResult write_report(const ReportOptions& options) {
   r.page = make_page(card, options.suite_dir.string());
   r.page.comparison = std::move(comparison);
   std::vector<CollapseCurve> collapse;
+  std::vector<ExperimentSigma> experiments;
   std::set<std::string> used;
   for (auto& section : r.page.cases) {
     const auto& c = section.score;
@@ -131,6 +132,8 @@ ReportResult write_report(const ReportOptions& options) {
     try {
       const compare::RunData run = compare::load_run(run_dir);
       if (run.resolved.is_experiment()) {
+        ExperimentSigma es;
+        if (experiment_sigma(run, c.name, es)) experiments.push_back(std::move(es));
         // An experiment: each side's figures (the film's PIV; the model's simulation and film; ...) from its
         // own run and its own targets, side by side in the case's section (paper Fig. 4(a) against 4(b)).
         for (const auto& side : run.sides) {
@@ -153,6 +156,13 @@ ReportResult write_report(const ReportOptions& options) {
       if (collapse_curve(run, c, curve)) collapse.push_back(std::move(curve));
     } catch (const Error& e) {
       section.notes.push_back(fmt::format("{}: cannot be read: {}: no figures", run_dir.string(), e.what()));
+    }
+  }
+  if (!experiments.empty()) {
+    try {
+      r.page.suite_figures.push_back(write_experiments_sigma_figure(experiments, out, "suite"));
+    } catch (const Error& e) {
+      r.page.suite_notes.push_back(fmt::format("the experiments' average Σ: not drawn: {}", e.what()));
     }
   }
   if (!collapse.empty()) {

@@ -70,8 +70,9 @@ TEST_F(Cli, AnInterruptedRunKeepsWhatWasDone) {
   std::string text = small_case;
   text.replace(text.find("t_end = 2000.0"), 14, "t_end = 1e9");  // hours of simulated time
   const auto c = write("long.toml", text);
-  // SIGINT after 1 s; --preserve-status passes granbench's own exit status through.
-  const auto r = run_command("timeout --preserve-status -s INT 1 " + std::string(GB_EXE) + " run " +
+  // SIGINT after 3 s (time to start and write a first frame on a loaded machine); --preserve-status passes
+  // granbench's own exit status through.
+  const auto r = run_command("timeout --preserve-status -s INT 3 " + std::string(GB_EXE) + " run " +
                              c.string() + " --quiet --out " + (dir_ / "out").string());
   EXPECT_EQ(r.status, 130) << r.output;
   EXPECT_THAT(r.output, HasSubstr("interrupted: what was done is kept"));

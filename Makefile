@@ -23,13 +23,9 @@ build: setup $(BUILD)/CMakeCache.txt
 run: build
 	@scripts/run_suite.sh $(GRANBENCH)
 
-# Unit, regression and end-to-end tests in the release build, the unit tests again under ASan + UBSan, and the
-# gate: every bundled case's CI variant scored against its targets and the committed baseline. The gate leaves a
-# core idle part of the time (one case runs longer than the others), so the sanitizer build runs beside it; the
-# tests themselves run alone, as some of them time a signal. -Otarget: each one's output printed in one piece.
-test: test-fast
-	@$(MAKE) --no-print-directory -j2 -Otarget test-gate build-san
-	@$(MAKE) --no-print-directory test-san
+# Unit, regression and end-to-end tests in the release build, the unit tests again under ASan + UBSan, then the
+# gate: every bundled case's CI variant scored against its targets and the committed baseline.
+test: test-fast test-san test-gate
 
 test-fast: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE 'bench|heavy'

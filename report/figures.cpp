@@ -566,25 +566,26 @@ Figure write_experiments_sigma_figure(const std::vector<ExperimentSigma>& curves
     const double m = sum / static_cast<double>(n);
     grid.push_back(t);
     mean.push_back(m);
-    sd.push_back(n > 1 ? std::sqrt(std::max(0.0, (sum2 - static_cast<double>(n) * m * m) /
-                                                     static_cast<double>(n - 1)))
-                       : 0.0);
+    sd.push_back(
+        n > 1 ? std::sqrt(std::max(0.0, (sum2 - static_cast<double>(n) * m * m) / static_cast<double>(n - 1)))
+              : 0.0);
     lo.push_back(mn);
     hi.push_back(mx);
   }
   if (grid.empty()) throw InputError("experiments_sigma: the experiments' curves have no common time");
   const auto file = f.csv("mean", {{"t_s", grid},
-                               {"sigma_film_mean", mean},
-                               {"sigma_film_sd", sd},
-                               {"sigma_model_min", lo},
-                               {"sigma_model_max", hi}});
+                                   {"sigma_film_mean", mean},
+                                   {"sigma_film_sd", sd},
+                                   {"sigma_model_min", lo},
+                                   {"sigma_model_max", hi}});
   std::string names;
   for (const auto& c : curves)
     names += (names.empty() ? "" : ", ") + c.case_name;
   f.figure.caption = fmt::format(
       "{}: points, the films' mean Σ (PIV, interpolated linearly between each film's frame pairs) with one "
       "standard deviation; band, the models' minimum to maximum "
-      "(the paper's model from each film's measured state); dashed, t^(3/2) through the films' mean at 10 ms.",
+      "(the paper's model from each film's measured state); dashed, t^(3/2) through the films' mean at 10 "
+      "ms.",
       names);
   const double anchor = at(grid, mean, 0.01);
   const std::string guide = std::isfinite(anchor) && anchor > 0.0

@@ -97,11 +97,11 @@ struct ExperimentSigma {
 };
 // False when the run is not an experiment or a side's curve cannot be read.
 bool experiment_sigma(const compare::RunData& run, const std::string& case_name, ExperimentSigma& out);
-// On log-spaced times from 5 ms to the shortest curve's end: the films' mean Sigma with one standard deviation
-// as error bars, and the models' minimum-maximum band (the paper's Fig. 6(a) draws the same), written into
-// REPORT_DIR/<subdir>/experiments_sigma.{gp,png,csv}.
-Figure write_experiments_sigma_figure(const std::vector<ExperimentSigma>& curves, const std::filesystem::path& report_dir,
-                                      const std::string& subdir);
+// On log-spaced times from 5 ms to the shortest curve's end: the films' mean Sigma with one standard
+// deviation as error bars, and the models' minimum-maximum band (the paper's Fig. 6(a) draws the same),
+// written into REPORT_DIR/<subdir>/experiments_sigma.{gp,png,csv}.
+Figure write_experiments_sigma_figure(const std::vector<ExperimentSigma>& curves,
+                                      const std::filesystem::path& report_dir, const std::string& subdir);
 
 // The curve of a case that has a simulated sigma_prefactor_ratio target (its a, v0, phi0 from the scorecard's
 // details); false when the case has none or its data cannot give it.

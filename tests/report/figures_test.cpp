@@ -232,6 +232,40 @@ TEST(ReportFigures, ThePairsFigureHoldsEachCollisionAndCountsThoseInsideThePaper
   EXPECT_DOUBLE_EQ(rows[0][3], 1.0);
 }
 
+TEST(ReportFigures, TheExperimentsSigmaIsTheFilmsMeanAndSdAndTheModelsBand) {
+  // Two experiments with constant Sigma after the impact: films 0.2 and 0.4 (mean 0.3, sample sd 0.2/sqrt2),
+  // models 0.1 and 0.5 (the band), from 1 ms to 0.2 s and 0.3 s (the common end is 0.2 s).
+  std::vector<ExperimentSigma> curves(2);
+  const double film[2] = {0.2, 0.4}, model[2] = {0.1, 0.5}, end[2] = {0.2, 0.3};
+  for (int k = 0; k < 2; ++k) {
+    auto& c = curves[static_cast<std::size_t>(k)];
+    c.case_name = fmt::format("exp{}", k + 1);
+    for (double t = 0.001; t <= end[k] + 1e-12; t += 0.001) {
+      c.t_film.push_back(t);
+      c.sigma_film.push_back(film[k]);
+      c.t_model.push_back(t);
+      c.sigma_model.push_back(model[k]);
+    }
+  }
+  const auto dir = fresh_dir("experiments");
+  const Figure f = write_experiments_sigma_figure(curves, dir, "suite");
+  EXPECT_THAT(f.caption, HasSubstr("exp1, exp2"));
+  std::string header;
+  const auto rows = read_csv(dir / "suite" / "experiments_sigma_mean.csv", &header);
+  EXPECT_EQ(header, "t_s,sigma_film_mean,sigma_film_sd,sigma_model_min,sigma_model_max");
+  ASSERT_FALSE(rows.empty());
+  EXPECT_NEAR(rows.front()[0], 0.005,
+              1e-9);  // (the CSV holds 10 digits) the grid starts at 5 ms, 20 points a decade
+  EXPECT_NEAR(rows[20][0], 0.05, 1e-9);
+  EXPECT_LE(rows.back()[0], 0.2 + 1e-9);  // and ends with the shortest curve
+  for (const auto& r : rows) {
+    EXPECT_NEAR(r[1], 0.3, 1e-9);
+    EXPECT_NEAR(r[2], 0.2 / std::sqrt(2.0), 1e-9);
+    EXPECT_NEAR(r[3], 0.1, 1e-9);
+    EXPECT_NEAR(r[4], 0.5, 1e-9);
+  }
+}
+
 TEST(ReportFigures, GnuplotDrawsEveryScriptIntoAValidPngOfItsSize) {
   if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed (scripts/setup.sh installs gnuplot-nox)";
   const auto dir = fresh_dir("draw");

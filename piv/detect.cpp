@@ -263,7 +263,7 @@ bool fit_disk(const std::vector<float>& data, const Window& w, Fit& d, const Pro
     if (fit_s) s = std::clamp(s + std::clamp(step(4), -0.5, 0.5), 0.1, 3.0);
     if (last && n_edge > np) {
       const double var = ssr / (n_edge - np);
-      const Eigen::Matrix<double, 5, 5> cov = jtj.topLeftCorner(np, np).inverse() * var;
+      const Eigen::MatrixXd cov = jtj.topLeftCorner(np, np).inverse() * var;  // np x np (4 or 5)
       d.sigma = std::sqrt(std::max(0.0, 0.5 * (cov(0, 0) + cov(1, 1))));
     }
   }

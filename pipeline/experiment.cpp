@@ -483,14 +483,7 @@ PipelineResult run_experiment(const core::Case& c, const fs::path& out_dir, cons
   }
 
   t = clock::now();
-  if (result.interrupted) {
-    result.score.name = c.name;
-    result.score.variant = c.variant;
-    result.score.run_dir = out_dir.string();
-  } else {
-    const auto run = compare::load_run(out_dir, std::nullopt);
-    result.score = compare::score_run(run);
-  }
+  result.score = score_stage(c, out_dir, result.interrupted);
   stage_s["score"] = seconds_since(t);
   result.score.case_file = c.file.string();
   result.score.threads = control.threads > 0 ? control.threads : 1;

@@ -64,21 +64,22 @@ PipelineResult run_pipeline(const core::Case& c, const std::filesystem::path& ou
   }
 
   t = clock::now();
-  if (result.interrupted) {
-    // An interrupted run is not scored: its curves are cut short and every number would mislead.
-    result.score.name = run_case.name;
-    result.score.variant = run_case.variant;
-    result.score.run_dir = out_dir.string();
-  } else {
-    const auto run = compare::load_run(out_dir, std::nullopt);
-    result.score = compare::score_run(run);
-  }
+  result.score = score_stage(run_case, out_dir, result.interrupted);
   stage_s["score"] = seconds_since(t);
   result.score.case_file = c.file.string();
   result.score.threads = run_case.run.threads;
   result.score.stage_s = stage_s;
   result.score.wall_time_s = seconds_since(start);
   return result;
+}
+
+compare::CaseScore score_stage(const core::Case& c, const std::filesystem::path& out_dir, bool interrupted) {
+  if (!interrupted) return compare::score_run(compare::load_run(out_dir, std::nullopt));
+  compare::CaseScore score;
+  score.name = c.name;
+  score.variant = c.variant;
+  score.run_dir = out_dir.string();
+  return score;
 }
 
 compare::CaseScore score_folder(const std::filesystem::path& run_dir,

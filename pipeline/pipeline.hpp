@@ -37,6 +37,10 @@ struct PipelineResult {
 PipelineResult run_pipeline(const core::Case& c, const std::filesystem::path& out_dir,
                             const PipelineControl& control = {});
 
+// The score stage of a pipeline: the folder's scorecard, or for an interrupted run only its name (an
+// interrupted run is not scored: its curves are cut short and every number would mislead).
+compare::CaseScore score_stage(const core::Case& c, const std::filesystem::path& out_dir, bool interrupted);
+
 // Scores an existing run folder (no simulation), as `granbench score` does.
 compare::CaseScore score_folder(const std::filesystem::path& run_dir,
                                 const std::optional<std::filesystem::path>& case_file,

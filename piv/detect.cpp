@@ -293,20 +293,7 @@ class Scene {
         lost.push_back(i);
         continue;
       }
-      // data = E - model + this disk's own model
-      cv::Mat own(w.r1 - w.r0 + 1, w.c1 - w.c0 + 1, CV_32F, cv::Scalar(0.0));
-      Fit shifted = d;
-      shifted.x -= w.c0, shifted.y -= w.r0;
-      paint(own, shifted, p, 1.0);
-      data_.resize(static_cast<std::size_t>(own.rows) * static_cast<std::size_t>(own.cols));
-      std::size_t k = 0;
-      for (int row = w.r0; row <= w.r1; ++row) {
-        const float* e = e_.ptr<float>(row);
-        const float* m = model_.ptr<float>(row);
-        const float* o = own.ptr<float>(row - w.r0);
-        for (int col = w.c0; col <= w.c1; ++col)
-          data_[k++] = e[col] - m[col] + o[col - w.c0];
-      }
+      residual_with(d, w, p);
       const Fit before = d;
       const bool ok = fit_disk(data_, w, d, p, false, fit_r, iterations);
       if (!ok) {  // kept where it was, for the next pass to try again
@@ -320,6 +307,24 @@ class Scene {
     return lost;
   }
 
+  // data_ = E - model + d's own model over the window w: the frame with every other disk's fitted image
+  // taken away, which is what fit_disk fits d to.
+  void residual_with(const Fit& d, const Window& w, const Profile& p) {
+    cv::Mat own(w.r1 - w.r0 + 1, w.c1 - w.c0 + 1, CV_32F, cv::Scalar(0.0));
+    Fit shifted = d;
+    shifted.x -= w.c0, shifted.y -= w.r0;
+    paint(own, shifted, p, 1.0);
+    data_.resize(static_cast<std::size_t>(own.rows) * static_cast<std::size_t>(own.cols));
+    std::size_t k = 0;
+    for (int row = w.r0; row <= w.r1; ++row) {
+      const float* e = e_.ptr<float>(row);
+      const float* m = model_.ptr<float>(row);
+      const float* o = own.ptr<float>(row - w.r0);
+      for (int col = w.c0; col <= w.c1; ++col)
+        data_[k++] = e[col] - m[col] + o[col - w.c0];
+    }
+  }
+
   // The edge width s fitted on a few disks (E minus the others' model), with the exact profile.
   double fit_edge_width(std::vector<Fit> disks, const Profile& p) {
     std::vector<double> ss;
@@ -329,19 +334,7 @@ class Scene {
       d.s = p.s();
       const Window w = window_of(d, d.r + p.hi() + 4.0, e_);
       if (w.c1 < w.c0 || w.r1 < w.r0) continue;
-      cv::Mat own(w.r1 - w.r0 + 1, w.c1 - w.c0 + 1, CV_32F, cv::Scalar(0.0));
-      Fit shifted = d;
-      shifted.x -= w.c0, shifted.y -= w.r0;
-      paint(own, shifted, p, 1.0);
-      data_.resize(static_cast<std::size_t>(own.rows) * static_cast<std::size_t>(own.cols));
-      std::size_t k = 0;
-      for (int row = w.r0; row <= w.r1; ++row) {
-        const float* e = e_.ptr<float>(row);
-        const float* m = model_.ptr<float>(row);
-        const float* o = own.ptr<float>(row - w.r0);
-        for (int col = w.c0; col <= w.c1; ++col)
-          data_[k++] = e[col] - m[col] + o[col - w.c0];
-      }
+      residual_with(d, w, p);
       if (fit_disk(data_, w, d, p, true, true, 4)) ss.push_back(d.s);
     }
     return ss.empty() ? p.s() : median(ss);

@@ -6,7 +6,7 @@ JOBS       ?= $(shell nproc)
 CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 GRANBENCH  := $(BUILD)/app/granbench
 
-.PHONY: all setup configure build build-san run test test-fast test-san test-gate suite baseline bench format clean
+.PHONY: all setup configure build build-san run test test-fast test-san test-gate suite baseline bench bench-experiments format clean
 
 all: build
 
@@ -55,11 +55,17 @@ baseline: build
 suite: build
 	$(GRANBENCH) gate cases --variant full --out run/full
 
-# The simulator against LAMMPS side by side, then the fits and PIV micro-benchmarks (medians of 5).
+# The simulator against LAMMPS side by side, then the fits and PIV micro-benchmarks (medians of 5), then the
+# four experiment benchmarks as written (10 s each with PIV of both films, ensembles of 8) and their group.
 bench: build
 	@scripts/bench.sh $(GRANBENCH)
 	$(BUILD)/fits/bench_fits --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 	$(BUILD)/piv/bench_piv --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+	$(MAKE) bench-experiments
+
+# The four experiments' full runs and their group (Fig. 7's joint gamma): about 40 minutes on 2 cores.
+bench-experiments: build
+	$(GRANBENCH) suite cases/experiments --variant full --out run/bench/experiments
 
 format:
 	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i

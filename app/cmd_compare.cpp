@@ -77,6 +77,7 @@ compare::Scorecard run_suite_command(const SuiteArgs& a, const std::string& comm
   pipeline::SuiteOptions o;
   std::vector<std::filesystem::path> inputs(a.cases.begin(), a.cases.end());
   o.cases = pipeline::find_cases(inputs);
+  o.groups = pipeline::find_groups(inputs);
   o.out = a.out;
   o.jobs = a.jobs;
   o.threads = a.threads;
@@ -164,15 +165,36 @@ void add_compare_commands(CLI::App& app, int& status, int argc, char** argv) {
   {
     auto* cmd = app.add_subcommand("score", "Score an existing run folder -> RUN_DIR/scorecard.json");
     struct Args {
-      std::string run_dir, case_file, variant = "full";
+      std::string run_dir, case_file, group_file, variant = "full";
     };
     auto a = std::make_shared<Args>();
     cmd->add_option("run_dir", a->run_dir, "a folder written by granbench run or pipeline")->required();
+    cmd->add_option(
+        "--group", a->group_file,
+        "score a group file (group.toml) on its members' folders in RUN_DIR (a suite's folder) -> "
+        "RUN_DIR/<group>/scorecard.json");
     cmd->add_option("--case", a->case_file,
                     "score against this case file (default: the case the run echoed)");
     cmd->add_option("--variant", a->variant, "with --case: the variant whose targets apply")
         ->capture_default_str();
     cmd->callback([a, command, &status] {
+      if (!a->group_file.empty()) {
+        if (!a->case_file.empty()) throw InputError("score: --group and --case: give one");
+        const core::Group g = core::load_group(a->group_file, a->variant);
+        compare::check_targets(g);
+        std::vector<compare::RunData> members;
+        for (const auto& m : g.members)
+          members.push_back(compare::load_run(std::filesystem::path(a->run_dir) / m));
+        const auto dir = std::filesystem::path(a->run_dir) / g.name;
+        compare::Scorecard card;
+        card.provenance = compare::make_provenance(command);
+        card.cases.push_back(compare::score_group(g, std::move(members), dir));
+        std::filesystem::create_directories(dir);
+        compare::write_scorecard(dir / "scorecard.json", card);
+        fmt::print("{}scorecard: {}\n", compare::format_table(card), (dir / "scorecard.json").string());
+        status = gate_status(card);
+        return;
+      }
       std::optional<std::filesystem::path> case_file;
       if (!a->case_file.empty()) case_file = a->case_file;
       core::CaseOptions co;

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <optional>
@@ -175,6 +176,87 @@ fits::Series sigma_series(const EnergyCurve& curve) {
     }
   }
   return s;
+}
+
+std::optional<Plate> plate_of(const core::Case& c) {
+  const double w = c.box.width, h = c.box.height;
+  if (c.is_experiment()) {
+    return Plate{c.experiment.plate_origin_x, c.experiment.plate_origin_y, c.experiment.plate_origin_x + w,
+                 c.experiment.plate_origin_y + h};
+  }
+  if (c.field.ramps.enabled) {
+    const double pw = c.field.ramps.plate_width, ph = c.field.ramps.plate_height;
+    return Plate{0.5 * (w - pw), 0.5 * (h - ph), 0.5 * (w + pw), 0.5 * (h + ph)};
+  }
+  if (c.box.walls == core::Walls::none) return std::nullopt;
+  return Plate{0.0, 0.0, w, h};
+}
+
+namespace {
+
+// A disk's rim within this fraction of its radius of an edge has reached it (frames are 10 ms apart in the
+// experiment cases, so a disk bouncing off a wall is seen near it rather than touching).
+constexpr double edge_margin = 0.05;
+// A PIV window at least this fraction of the pair's fullest window's mass holds a disk, not a sliver.
+constexpr double edge_mass_fraction = 0.5;
+
+// Distance from (x, y) inside the plate to its nearest edge; negative past an edge.
+double inside_distance(const Plate& p, double x, double y) {
+  return std::min({x - p.x0, p.x1 - x, y - p.y0, p.y1 - y});
+}
+
+}  // namespace
+
+std::optional<double> edge_time(const RunData& run, const core::TargetSpec& target,
+                                const EnergyCurve& curve) {
+  const auto plate = plate_of(run.resolved);
+  if (!plate) {
+    throw InputError(fmt::format("{}: the box has no walls and no ramps: the plate has no edges to reach",
+                                 target.label()));
+  }
+  if (target.source == core::TargetSource::simulation) {
+    if (!run.sim || run.sim->frames.empty()) {
+      throw InputError(
+          fmt::format("{}: the edges' time needs the disks' positions, and the run recorded no frames "
+                      "(run.frame_interval)",
+                      target.label()));
+    }
+    const SimData& sim = *run.sim;
+    for (const SimFrame& f : sim.frames) {
+      const double t = to_target_time(run, target, f.t) - curve.t_impact;
+      if (!(t > 0.0)) continue;
+      for (std::size_t i = 0; i < f.x.size(); ++i) {
+        const double r = i < sim.radius.size() ? sim.radius[i] : 1.0;
+        if (inside_distance(*plate, f.x[i], f.y[i]) - r < edge_margin * r) return t;
+      }
+    }
+    return std::nullopt;
+  }
+  if (!run.piv) {
+    throw InputError(fmt::format("{}: source = \"piv\", but the run has no PIV (no piv.h5 in {})",
+                                 target.label(), run.dir.string()));
+  }
+  const PivData& piv = *run.piv;
+  if (!(piv.grid_step > 0.0)) {
+    throw InputError(fmt::format(
+        "{}: the edges' time needs the PIV windows' positions, and piv.h5 has no /grid", target.label()));
+  }
+  const double sigma_cm = run.resolved.units.sigma_cm;
+  const Plate cm{plate->x0 * sigma_cm, plate->y0 * sigma_cm, plate->x1 * sigma_cm, plate->y1 * sigma_cm};
+  const bool reduced = target.units == core::Units::System::reduced;
+  const double tau_s = run.resolved.units.tau_s();
+  for (std::size_t j = 0; j < piv.fields.size(); ++j) {
+    const PivField& f = piv.fields[j];
+    const double t = (reduced ? f.t / tau_s : f.t) - curve.t_impact;
+    if (!(t > 0.0) || f.mass.empty() || f.x.size() != f.mass.size()) continue;
+    const double full = *std::max_element(f.mass.begin(), f.mass.end());
+    for (std::size_t k = 0; k < f.mass.size(); ++k) {
+      if (f.mass[k] >= edge_mass_fraction * full && inside_distance(cm, f.x[k], f.y[k]) < piv.grid_step) {
+        return t;
+      }
+    }
+  }
+  return std::nullopt;
 }
 
 double to_target_time(const RunData& run, const core::TargetSpec& target, double reduced_time) {

@@ -12,6 +12,7 @@
 //   v0      the clusters' speed of the case; for a CSV or film without clusters, the RMS speed at the impact.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,23 @@ double reference_speed(const RunData& run);
 // `actual_time` receives the time of the frame or pair used (target units).
 fits::Samples velocity_samples(const RunData& run, const core::TargetSpec& target, double time,
                                char component, double* actual_time = nullptr);
+
+// The flat plate in the coordinates of the run's frames and film, sigma: an experiment's film holds it at
+// the case's plate_origin with the case's box size; a box with ramps ([field.ramps]) has it centred; else it
+// is the box. nullopt for a box without walls or ramps (no edges).
+struct Plate {
+  double x0 = 0.0, y0 = 0.0, x1 = 0.0, y1 = 0.0;
+};
+std::optional<Plate> plate_of(const core::Case& c);
+
+// When the disks first reach the flat plate's edges, since the impact (target units): the start of regime II
+// (paper Fig. 7: "just before t ~ 1.0 s, the particles hit the boundaries of the plate and begin a slow
+// decay"). Simulation: the first frame after the impact in which a disk's rim is within 5 % of its radius of
+// an edge, or past it (onto a ramp). PIV: the first frame pair after the impact with a window at least half
+// as full as the pair's fullest window whose centre lies within one grid step of an edge, or past it. nullopt
+// when the data never reach an edge; throws InputError when the source is missing or has no positions (no
+// frames, no PIV grid).
+std::optional<double> edge_time(const RunData& run, const core::TargetSpec& target, const EnergyCurve& curve);
 
 // Seconds or tau: a time of the source's clock converted to the target's units (and back).
 double to_target_time(const RunData& run, const core::TargetSpec& target, double reduced_time);

@@ -178,6 +178,12 @@ MetricArgs check_target(const core::TargetSpec& target, const std::string& case_
 void check_targets(const core::Case& c) {
   for (const auto& t : c.targets) {
     const auto& m = metric_of(t, c.file.string());
+    if (m.reads_group) {
+      throw InputError(
+          fmt::format("{}: this metric reads a group of cases' runs: it belongs in a group file "
+                      "(group.toml, docs/cases.md)",
+                      where(t, c.file.string(), t.line)));
+    }
     if (c.is_pairs() ? !m.reads_pairs : !m.reads_scene) {
       throw InputError(fmt::format("{}: {}", where(t, c.file.string(), t.line),
                                    c.is_pairs()
@@ -185,6 +191,19 @@ void check_targets(const core::Case& c) {
                                        : "this metric reads the collisions of a [pairs] case"));
     }
     check_target(t, c.file.string());
+  }
+}
+
+void check_targets(const core::Group& g) {
+  for (const auto& t : g.targets) {
+    const auto& m = metric_of(t, g.file.string());
+    if (!m.reads_group) {
+      throw InputError(
+          fmt::format("{}: this metric scores one case's run: it belongs in that case's file, "
+                      "not in a group",
+                      where(t, g.file.string(), t.line)));
+    }
+    check_target(t, g.file.string());
   }
 }
 

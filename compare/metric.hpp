@@ -86,6 +86,8 @@ struct MetricInfo {
   bool value_is_time = false;               // the value is a time (s or tau, as the target's units)
   std::vector<KeySpec> keys;
   std::function<MetricValue(const RunData&, const MetricArgs&)> evaluate;
+  // Scores a group of cases (core::Group): evaluate reads RunData::members, one run per member case.
+  bool reads_group = false;
 };
 
 // The families, one file each: compare/metrics_<family>.cpp.
@@ -113,5 +115,7 @@ MetricArgs check_target(const core::TargetSpec& target, const std::string& case_
 
 // Checks every target of a case (at load, before anything runs).
 void check_targets(const core::Case& c);
+// Checks every target of a group: each metric must read a group.
+void check_targets(const core::Group& g);
 
 }  // namespace gb::compare

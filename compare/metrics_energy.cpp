@@ -604,30 +604,66 @@ MetricValue energy_after_jam(const RunData& run, const MetricArgs& args) {
 
 // --- late_decay_gamma --------------------------------------------------------------------------------------
 
-MetricValue late_decay_gamma(const RunData& run, const MetricArgs& args) {
-  const EnergyCurve curve = energy_curve(run, args.target());
-  const TJamFound f = t_jam_of(curve, args);
+// Regime II of one run: E_T/E0 after t_jam, and the fit window (time since the impact; nullopt: found by the
+// fit). With start = "edges" the window runs from the disks' first arrival at the plate's edges to the end of
+// the data (paper Fig. 7: "just before t ~ 1.0 s, the particles hit the boundaries of the plate and begin a
+// slow decay"); between t_jam and that time E_T is nearly flat and not the decay.
+struct RegimeTwo {
   fits::Series s;
-  s.source = fmt::format("{}: E_T/E0 of the {} after t_jam", args.target().label(), source_word(args));
-  std::size_t dropped = 0;
+  TJamFound f;
+  std::optional<fits::Window> window;
+  double t_edge = nan;
+  std::size_t dropped = 0;  // rows with E_T = 0 (no log)
+};
+
+RegimeTwo regime_two(const RunData& run, const MetricArgs& args) {
+  const EnergyCurve curve = energy_curve(run, args.target());
+  RegimeTwo r;
+  r.f = t_jam_of(curve, args);
+  r.s.source = fmt::format("{}: E_T/E0 of the {} after t_jam", args.target().label(), source_word(args));
   for (std::size_t i = 0; i < curve.t.size(); ++i) {
-    if (!(curve.t[i] > f.t_jam)) continue;
+    if (!(curve.t[i] > r.f.t_jam)) continue;
     if (!(curve.E_T[i] > 0.0)) {
-      ++dropped;  // no energy left to take the log of
+      ++r.dropped;  // no energy left to take the log of
       continue;
     }
-    s.t.push_back(curve.t[i]);
-    s.y.push_back(curve.E_T[i]);
+    r.s.t.push_back(curve.t[i]);
+    r.s.y.push_back(curve.E_T[i]);
   }
-  if (s.t.size() < 3) {
+  if (r.s.t.size() < 3) {
     throw InputError(fmt::format("{}: {} row(s) with E_T > 0 after t_jam = {:.4g}: expected at least 3",
-                                 args.target().label(), s.t.size(), f.t_jam));
+                                 args.target().label(), r.s.t.size(), r.f.t_jam));
   }
+  const auto w = args.range("window");
+  if (args.text("start") == "edges") {
+    if (w) {
+      throw InputError(fmt::format(
+          "{}: start = \"edges\" sets the window (from the edges to the end of the data): drop `window`",
+          args.target().label()));
+    }
+    const auto t_edge = edge_time(run, args.target(), curve);
+    if (!t_edge) {
+      throw InputError(fmt::format(
+          "{}: the disks never reach the plate's edges in this run (data to t = {:.4g} since the impact): no "
+          "regime II to fit",
+          args.target().label(), curve.t.back()));
+    }
+    r.t_edge = *t_edge;
+    const double lo = std::max(*t_edge, r.f.t_jam);
+    r.window = clipped(args, {lo, r.s.t.back()}, r.s.t.front(), r.s.t.back(), "the data after t_jam");
+  } else if (w) {
+    r.window = clipped(args, {w->lo + r.f.t_jam, w->hi + r.f.t_jam}, r.s.t.front(), r.s.t.back(),
+                       "the data after t_jam");
+  }
+  return r;
+}
+
+MetricValue late_decay_gamma(const RunData& run, const MetricArgs& args) {
+  const RegimeTwo r = regime_two(run, args);
+  const auto& s = r.s;
+  const TJamFound& f = r.f;
   fits::PowerLawOptions o;
-  if (const auto w = args.range("window")) {
-    o.window =
-        clipped(args, {w->lo + f.t_jam, w->hi + f.t_jam}, s.t.front(), s.t.back(), "the data after t_jam");
-  }
+  if (r.window) o.window = *r.window;
   o.bootstrap = bootstrap_options(args);
   o.window_shift = window_shift;
   const fits::PowerLawFit fit = fits::fit_offset_power_law(s, f.t_jam, o);
@@ -665,7 +701,200 @@ MetricValue late_decay_gamma(const RunData& run, const MetricArgs& args) {
                {"sys", fit.exponent.sys},
                {"from_t_jam", from_t_jam},
                {"prefactor", fit.prefactor.value},  // K of E_T/E0 = K (t - t_jam)^-gamma, for drawing the fit
-               {"dropped_zero_energy", static_cast<double>(dropped)}};
+               {"dropped_zero_energy", static_cast<double>(r.dropped)}};
+  if (std::isfinite(r.t_edge)) v.details["t_edge"] = r.t_edge;
+  return v;
+}
+
+// --- late_decay_gamma_joint
+// ---------------------------------------------------------------------------------
+
+// Bins per unit of ln(t - t_jam) in the joint fit: 20 per decade, so that every run weighs by the decades it
+// covers and not by how often it was observed (a simulation observed every 0.2 ms has 50 x the rows of a
+// 100 frames/s film).
+constexpr double joint_bins_per_ln = 20.0 / 2.302585092994046;
+
+// One run's regime II as log-binned points (x = ln(t - t_jam), y = ln E_T/E0), window from regime_two (the
+// fit's own window search when it gives none).
+struct LogPoints {
+  std::vector<double> x, y;
+  double t_jam = nan, t_edge = nan, window_lo = nan, window_hi = nan;
+};
+
+LogPoints regime_two_points(const RunData& run, const MetricArgs& args) {
+  const RegimeTwo r = regime_two(run, args);
+  fits::Window w;
+  if (r.window) {
+    w = *r.window;
+  } else {
+    fits::PowerLawOptions o;
+    o.window_shift = 0.0;
+    w = fits::fit_offset_power_law(r.s, r.f.t_jam, o).window;
+  }
+  LogPoints p;
+  p.t_jam = r.f.t_jam;
+  p.t_edge = r.t_edge;
+  p.window_lo = w.lo;
+  p.window_hi = w.hi;
+  const double x0 = std::log(w.lo - r.f.t_jam);
+  std::vector<double> sx, sy;
+  std::vector<int> count;
+  for (std::size_t i = 0; i < r.s.t.size(); ++i) {
+    if (r.s.t[i] < w.lo || r.s.t[i] > w.hi) continue;
+    const double x = std::log(r.s.t[i] - r.f.t_jam);
+    const auto bin = static_cast<std::size_t>(std::max(0.0, std::floor((x - x0) * joint_bins_per_ln)));
+    if (bin >= count.size()) {
+      sx.resize(bin + 1, 0.0);
+      sy.resize(bin + 1, 0.0);
+      count.resize(bin + 1, 0);
+    }
+    sx[bin] += x;
+    sy[bin] += std::log(r.s.y[i]);
+    ++count[bin];
+  }
+  for (std::size_t b = 0; b < count.size(); ++b) {
+    if (count[b] == 0) continue;
+    p.x.push_back(sx[b] / count[b]);
+    p.y.push_back(sy[b] / count[b]);
+  }
+  if (p.x.size() < 3) {
+    throw InputError(
+        fmt::format("{}: regime II of {} spans {} log bin(s) ({} to {} after the impact): "
+                    "expected at least 3",
+                    args.target().label(), run.dir.string(), p.x.size(), w.lo, w.hi));
+  }
+  return p;
+}
+
+// The common slope of ln E = a_k - gamma x over runs k, each with its own prefactor a_k (least squares with
+// one intercept per run): gamma = -sum_k sum_i (x - xbar_k)(y - ybar_k) / sum_k sum_i (x - xbar_k)^2.
+double joint_gamma(const std::vector<const LogPoints*>& runs) {
+  double sxy = 0.0, sxx = 0.0;
+  for (const LogPoints* p : runs) {
+    double mx = 0.0, my = 0.0;
+    for (std::size_t i = 0; i < p->x.size(); ++i) {
+      mx += p->x[i];
+      my += p->y[i];
+    }
+    mx /= static_cast<double>(p->x.size());
+    my /= static_cast<double>(p->x.size());
+    for (std::size_t i = 0; i < p->x.size(); ++i) {
+      sxy += (p->x[i] - mx) * (p->y[i] - my);
+      sxx += (p->x[i] - mx) * (p->x[i] - mx);
+    }
+  }
+  return -sxy / sxx;
+}
+
+// The run a group's target reads in one member: the member's side (experiment cases; "model" when the target
+// names none), or the member itself.
+const RunData& member_side(const RunData& member, const MetricArgs& args) {
+  if (!member.resolved.is_experiment()) return member;
+  const std::string side = args.target().side.empty() ? "model" : args.target().side;
+  const RunData* r = member.find_side(side);
+  if (r == nullptr) {
+    throw InputError(fmt::format("{}: member {} has no side \"{}\" ({})", args.target().label(),
+                                 member.resolved.name, side, (member.dir / side).string()));
+  }
+  return *r;
+}
+
+MetricValue late_decay_gamma_joint(const RunData& group, const MetricArgs& args) {
+  const std::size_t n = group.members.size();
+  if (n < 2) {
+    throw InputError(fmt::format("{}: a joint fit needs at least two members' runs, the group has {}",
+                                 args.target().label(), n));
+  }
+  std::vector<LogPoints> nominal;
+  std::vector<const RunData*> sides;
+  for (const RunData& m : group.members) {
+    sides.push_back(&member_side(m, args));
+    nominal.push_back(regime_two_points(*sides.back(), args));
+  }
+  std::vector<const LogPoints*> all;
+  for (const auto& p : nominal)
+    all.push_back(&p);
+  MetricValue v;
+  v.value = joint_gamma(all);
+  // Across the members: the jackknife (each member left out in turn), the spread that four experiments
+  // give.
+  std::vector<double> loo;
+  for (std::size_t k = 0; k < n; ++k) {
+    std::vector<const LogPoints*> rest;
+    for (std::size_t j = 0; j < n; ++j)
+      if (j != k) rest.push_back(&nominal[j]);
+    loo.push_back(joint_gamma(rest));
+  }
+  double loo_mean = 0.0;
+  for (double g : loo)
+    loo_mean += g;
+  loo_mean /= static_cast<double>(n);
+  double jack = 0.0;
+  for (double g : loo)
+    jack += (g - loo_mean) * (g - loo_mean);
+  jack = std::sqrt(jack * static_cast<double>(n - 1) / static_cast<double>(n));
+  // The ensemble (simulation sides run from perturbed measured states): the joint fit over the k-th member of
+  // every experiment's ensemble, for every k all of them have; its standard deviation with the nominal fit.
+  std::vector<double> ensemble{v.value};
+  if (args.source() == TargetSource::simulation) {
+    std::size_t k_max = std::numeric_limits<std::size_t>::max();
+    for (const RunData* s : sides)
+      k_max = std::min(k_max, s->ensemble.size());
+    for (std::size_t k = 0; k < k_max; ++k) {
+      std::vector<LogPoints> draw;
+      try {
+        for (const RunData* s : sides)
+          draw.push_back(regime_two_points(s->ensemble[k], args));
+      } catch (const InputError&) {
+        continue;  // this member's run has no regime II to fit: the draw is left out
+      }
+      std::vector<const LogPoints*> ptrs;
+      for (const auto& p : draw)
+        ptrs.push_back(&p);
+      ensemble.push_back(joint_gamma(ptrs));
+    }
+  }
+  double ens_sd = 0.0;
+  if (ensemble.size() > 1) {
+    double m = 0.0;
+    for (double g : ensemble)
+      m += g;
+    m /= static_cast<double>(ensemble.size());
+    for (double g : ensemble)
+      ens_sd += (g - m) * (g - m);
+    ens_sd = std::sqrt(ens_sd / static_cast<double>(ensemble.size() - 1));
+  }
+  v.uncertainty = std::hypot(jack, ens_sd);
+  v.uncertainty_method = fmt::format(
+      "one log-log least-squares slope over the {} members' regime II (a prefactor each, 20 log bins per "
+      "decade); jackknife over the members ({:.3g})",
+      n, jack);
+  if (ensemble.size() > 1) {
+    v.uncertainty_method += fmt::format(
+        " in quadrature with the standard deviation ({:.3g}) of {} joint fits over the members' ensembles "
+        "(runs from measured states perturbed within the measurement's errors)",
+        ens_sd, ensemble.size());
+  }
+  if (!(v.uncertainty > 0.0)) {
+    v.uncertainty = uncertainty_floor;
+    v.uncertainty_method += fmt::format("; floor {:g}: the members agree exactly", uncertainty_floor);
+  }
+  v.details["members"] = static_cast<double>(n);
+  v.details["jackknife"] = jack;
+  v.details["ensemble_n"] = static_cast<double>(ensemble.size());
+  v.details["ensemble_sd"] = ens_sd;
+  if (ensemble.size() > 1) {
+    v.details["ensemble_min"] = *std::min_element(ensemble.begin(), ensemble.end());
+    v.details["ensemble_max"] = *std::max_element(ensemble.begin(), ensemble.end());
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::string name = group.members[k].resolved.name;
+    v.details["gamma_" + name] = joint_gamma({&nominal[k]});
+    v.details["t_jam_" + name] = nominal[k].t_jam;
+    if (std::isfinite(nominal[k].t_edge)) v.details["t_edge_" + name] = nominal[k].t_edge;
+    v.details["window_lo_" + name] = nominal[k].window_lo;
+    v.details["window_hi_" + name] = nominal[k].window_hi;
+  }
   return v;
 }
 
@@ -895,6 +1124,17 @@ KeySpec drop_key() {
           {},     false,           default_tjam_drop};
 }
 
+KeySpec start_key() {
+  return {
+      "start",
+      KeyKind::text,
+      "where regime II's fit starts: plateau (the local log-log slope's plateau after t_jam, or `window`) or "
+      "edges (the disks' first arrival at the plate's edges, to the end of the data)",
+      {"plateau", "edges"},
+      false,
+      std::nullopt};
+}
+
 KeySpec t_jam_key() {
   return {"t_jam", KeyKind::number, "fixes t_jam (time since impact) instead of finding it",
           {},      false,           std::nullopt};
@@ -969,8 +1209,22 @@ std::vector<MetricInfo> energy_metrics() {
                false,
                false,
                {window_key("fit window, time since t_jam (default: the plateau of the local log-log slope)"),
-                bootstrap_key(), t_jam_key(), span_key(), drop_key()},
+                start_key(), bootstrap_key(), t_jam_key(), span_key(), drop_key()},
                naming_target(&late_decay_gamma)});
+  {
+    MetricInfo joint{
+        "late_decay_gamma_joint",
+        "gamma of E_T/E0 ~ (t - t_jam)^-gamma fitted over a group's members at once (Fig. 7: 1.8 "
+        "+- 0.2, \"taking the experiment and simulation data as a whole\")",
+        both,
+        false,
+        false,
+        false,
+        {start_key(), t_jam_key(), span_key(), drop_key()},
+        naming_target(&late_decay_gamma_joint)};
+    joint.reads_group = true;
+    m.push_back(std::move(joint));
+  }
   m.push_back({"rotational_fraction",
                "the largest share of the energy in rotation, E_R / (E_T + E_R) or E_R / E0",
                {TargetSource::simulation},

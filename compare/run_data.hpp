@@ -79,6 +79,8 @@ struct RunData {
   std::string side;
   std::vector<RunData> sides;
   std::vector<RunData> ensemble;
+  // A group of cases (core::Group): one run per member case, in the group's order. Empty for a case.
+  std::vector<RunData> members;
 
   const RunData* find_side(const std::string& name) const;
 };

@@ -84,6 +84,35 @@ Score evaluate(const core::TargetSpec& target, const RunData& run) {
   }
 }
 
+namespace {
+
+// The standard deviation of the first k values, k >= 2.
+double prefix_sd(const std::vector<double>& v, std::size_t k) {
+  double mean = 0.0;
+  for (std::size_t i = 0; i < k; ++i)
+    mean += v[i];
+  mean /= static_cast<double>(k);
+  double ss = 0.0;
+  for (std::size_t i = 0; i < k; ++i)
+    ss += (v[i] - mean) * (v[i] - mean);
+  return std::sqrt(ss / static_cast<double>(k - 1));
+}
+
+// The ensemble size from which the spread has settled: the smallest k such that the standard deviation of the
+// first k' runs is within settle_fraction of the whole ensemble's for every k' >= k (runs in their order:
+// the nominal first, then the members). Equal to the ensemble's size when it has not settled before its end.
+constexpr double settle_fraction = 0.2;
+
+std::size_t settling_size(const std::vector<double>& v) {
+  const double all = prefix_sd(v, v.size());
+  std::size_t k = v.size();
+  while (k > 2 && std::abs(prefix_sd(v, k - 1) - all) <= settle_fraction * all)
+    --k;
+  return k;
+}
+
+}  // namespace
+
 Score evaluate_in_case(const core::TargetSpec& target, const RunData& run) {
   if (!run.resolved.is_experiment()) return evaluate(target, run);
   const auto error_score = [](std::string message) {
@@ -137,6 +166,7 @@ Score evaluate_in_case(const core::TargetSpec& target, const RunData& run) {
   mv.details["ensemble_sd"] = sd;
   mv.details["ensemble_min"] = *std::min_element(values.begin(), values.end());
   mv.details["ensemble_max"] = *std::max_element(values.begin(), values.end());
+  mv.details["ensemble_settles_at"] = static_cast<double>(settling_size(values));
   return score(target, mv);
 }
 

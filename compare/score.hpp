@@ -45,7 +45,9 @@ Score evaluate(const core::TargetSpec& target, const RunData& run);
 // side's folder as `reference`); when the side has an ensemble (runs from measured states perturbed within
 // the measurement's errors) and the target reads the simulation, the metric is also evaluated on every
 // member, and the ensemble's standard deviation (over the nominal run and the members) is combined in
-// quadrature with the metric's own uncertainty; details ensemble_n, ensemble_sd, ensemble_min, ensemble_max.
+// quadrature with the metric's own uncertainty; details ensemble_n, ensemble_sd, ensemble_min, ensemble_max,
+// and ensemble_settles_at (the size from which the spread of the first k runs stays within 20 % of the whole
+// ensemble's).
 Score evaluate_in_case(const core::TargetSpec& target, const RunData& run);
 
 }  // namespace gb::compare

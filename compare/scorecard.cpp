@@ -120,6 +120,30 @@ CaseScore score_run(const RunData& run) {
   return c;
 }
 
+CaseScore score_group(const core::Group& group, std::vector<RunData> members,
+                      const std::filesystem::path& dir) {
+  CaseScore c;
+  c.name = group.name;
+  c.variant = group.variant;
+  c.case_file = group.file.string();
+  c.run_dir = dir.string();
+  c.members = group.members;
+  RunData run;
+  run.dir = dir;
+  run.resolved.file = group.file;
+  run.resolved.name = group.name;
+  run.resolved.variant = group.variant;
+  run.resolved.units = group.units;
+  std::string hashed;
+  for (const auto& m : members)
+    hashed += m.resolved.resolved_toml();
+  c.case_hash = fingerprint(hashed);
+  run.members = std::move(members);
+  for (const auto& t : group.targets)
+    c.targets.push_back({t, evaluate(t, run)});
+  return c;
+}
+
 Provenance make_provenance(std::string command) {
   Provenance p;
   p.code_version = gb::version;
@@ -166,6 +190,7 @@ nlohmann::json to_json(const CaseScore& c) {
           {"run_dir", c.run_dir},
           {"error", c.error},
           {"interrupted", c.interrupted},
+          {"members", c.members},
           {"targets", targets}};
 }
 
@@ -238,6 +263,7 @@ Scorecard read_scorecard(const std::filesystem::path& file) {
     c.run_dir = cj.value("run_dir", "");
     c.error = cj.value("error", "");
     c.interrupted = cj.value("interrupted", false);
+    c.members = cj.value("members", std::vector<std::string>{});
     if (cj.contains("model") && cj.at("model").is_object()) {
       for (const auto& [k, v] : cj.at("model").items())
         c.model[k] = number(v);

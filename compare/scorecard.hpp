@@ -36,6 +36,8 @@ struct CaseScore {
       error;  // the case could not be run or scored (bad input, numerical failure, crash): fails the gate
   bool interrupted = false;
   std::vector<TargetScore> targets;
+  // A group of cases (core::Group): its members' case names; empty for a case.
+  std::vector<std::string> members;
 };
 
 struct Provenance {
@@ -77,6 +79,10 @@ struct Tally {
 
 // Scores every target of the run's case.
 CaseScore score_run(const RunData& run);
+// Scores every target of a group on its members' runs (`members`: one per group member, in its order; each
+// as load_run reads it).
+CaseScore score_group(const core::Group& group, std::vector<RunData> members,
+                      const std::filesystem::path& dir);
 
 // FNV-1a 64-bit of `text`, 16 hex digits: a stable fingerprint of a resolved case.
 std::string fingerprint(std::string_view text);

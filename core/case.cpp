@@ -901,6 +901,58 @@ Case load_case(const std::filesystem::path& file, const CaseOptions& options) {
   return parse_case(text.str(), file, options);
 }
 
+Group parse_group(std::string_view text, const std::filesystem::path& file_for_messages,
+                  const std::string& variant) {
+  const std::string file = file_for_messages.string();
+  toml::table root;
+  try {
+    root = toml::parse(text, file);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}:{}: not valid TOML: {}", file, e.source().begin.line, e.description()));
+  }
+  Group g;
+  g.file = file_for_messages;
+  g.variant = variant;
+  Section top(root, "", file);
+  g.name = top.text("name").value_or(file_for_messages.parent_path().filename().string());
+  g.description = top.text("description").value_or("");
+  const auto* members = top.find("members");
+  const auto* arr = members ? members->as_array() : nullptr;
+  if (arr == nullptr || arr->size() < 2 || !arr->is_homogeneous(toml::node_type::string)) {
+    throw top.error(members, "members",
+                    "expected the names of at least two cases, e.g. [\"exp1\", \"exp2\"]");
+  }
+  for (const auto& m : *arr) {
+    std::string name(m.as_string()->get());
+    if (std::find(g.members.begin(), g.members.end(), name) != g.members.end()) {
+      throw top.error(members, "members", fmt::format("'{}' is listed twice", name));
+    }
+    g.members.push_back(std::move(name));
+  }
+  if (auto units = top.sub("units")) parse_units(*units, g.units);
+  const auto* targets = top.find("target");
+  const auto* tarr = targets ? targets->as_array() : nullptr;
+  if (tarr == nullptr || tarr->empty() || !tarr->is_homogeneous(toml::node_type::table)) {
+    throw top.error(targets, "target", "expected [[target]] tables: a group is scored by its targets");
+  }
+  for (std::size_t i = 0; i < tarr->size(); ++i) {
+    Section ts(*(*tarr)[i].as_table(), fmt::format("target[{}]", i + 1), file);
+    bool applies = true;
+    auto t = parse_target(ts, static_cast<int>(i), g.units, variant, file_for_messages, applies);
+    if (applies) g.targets.push_back(std::move(t));
+  }
+  top.finish();
+  return g;
+}
+
+Group load_group(const std::filesystem::path& file, const std::string& variant) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw IoError(fmt::format("{}: cannot open group file", file.string()));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_group(text.str(), file, variant);
+}
+
 std::vector<std::string> Case::sides() const {
   if (!is_experiment()) return {};
   std::vector<std::string> s{"experiment", "model"};

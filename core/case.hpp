@@ -217,9 +217,27 @@ struct CaseOptions {
   std::string model_side;
 };
 
+// A group of cases scored together (a `group.toml` beside its members; docs/cases.md, "Groups"): targets
+// whose metric reads several cases' runs at once, e.g. the four experiments' joint regime-II exponent (paper
+// Fig. 7: "taking the experiment and simulation data as a whole"). A suite scores a group once all its
+// members have run (pipeline/suite.cpp).
+struct Group {
+  std::filesystem::path file;
+  std::string name;
+  std::string description;
+  std::string variant = "full";
+  std::vector<std::string> members;  // the members' case names, at least two, each once
+  Units units;                       // the targets' default units
+  std::vector<TargetSpec> targets;   // those that apply to `variant`
+};
+
 // Throws InputError ("file:line: key = value: what was expected") or IoError (unreadable file).
 Case load_case(const std::filesystem::path& file, const CaseOptions& options = {});
 Case parse_case(std::string_view text, const std::filesystem::path& file_for_messages,
                 const CaseOptions& options = {});
+// A group file; throws InputError naming the file, line and key, or IoError.
+Group load_group(const std::filesystem::path& file, const std::string& variant = "full");
+Group parse_group(std::string_view text, const std::filesystem::path& file_for_messages,
+                  const std::string& variant = "full");
 
 }  // namespace gb::core

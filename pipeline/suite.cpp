@@ -112,6 +112,18 @@ std::vector<std::filesystem::path> find_cases(const std::vector<std::filesystem:
   return out;
 }
 
+std::vector<std::filesystem::path> find_groups(const std::vector<std::filesystem::path>& inputs) {
+  std::vector<std::filesystem::path> out;
+  for (const auto& p : inputs) {
+    if (!std::filesystem::is_directory(p)) continue;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(p)) {
+      if (e.is_regular_file() && e.path().filename() == "group.toml") out.push_back(e.path());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 std::vector<core::Case> load_suite_cases(const std::vector<std::filesystem::path>& files,
                                          const std::string& variant, const std::vector<std::string>& set) {
   std::vector<core::Case> cases;
@@ -134,8 +146,78 @@ std::vector<core::Case> load_suite_cases(const std::vector<std::filesystem::path
   return cases;
 }
 
+namespace {
+
+// The groups of the suite, checked; a group whose members are not all in the suite is an error (a suite run
+// on part of a folder gives the files it wants instead).
+std::vector<core::Group> load_suite_groups(const SuiteOptions& o, const std::vector<core::Case>& cases) {
+  std::vector<core::Group> groups;
+  for (const auto& f : o.groups) {
+    auto g = core::load_group(f, o.variant);
+    compare::check_targets(g);
+    for (const auto& m : g.members) {
+      const bool found =
+          std::any_of(cases.begin(), cases.end(), [&m](const core::Case& c) { return c.name == m; });
+      if (!found) {
+        throw InputError(fmt::format("{}: members: '{}' is not a case of this suite", f.string(), m));
+      }
+    }
+    if (std::any_of(cases.begin(), cases.end(), [&g](const core::Case& c) { return c.name == g.name; })) {
+      throw InputError(fmt::format(
+          "{}: name '{}' is also a case's: names must differ (each writes DIR/<name>)", f.string(), g.name));
+    }
+    groups.push_back(std::move(g));
+  }
+  return groups;
+}
+
+// A group scored on its members' run folders (DIR/<member>) when every member ran without error; else a
+// CaseScore with the error. Targets of the variant: none means nothing to score (nullopt).
+std::optional<compare::CaseScore> score_suite_group(const core::Group& g, const SuiteOptions& o,
+                                                    const std::vector<compare::CaseScore>& scored) {
+  if (g.targets.empty()) return std::nullopt;
+  const auto dir = o.out / g.name;
+  compare::CaseScore failed;
+  failed.name = g.name;
+  failed.variant = g.variant;
+  failed.case_file = g.file.string();
+  failed.run_dir = dir.string();
+  failed.members = g.members;
+  std::vector<compare::RunData> runs;
+  for (const auto& m : g.members) {
+    const auto it =
+        std::find_if(scored.begin(), scored.end(), [&m](const compare::CaseScore& c) { return c.name == m; });
+    if (it == scored.end() || !it->error.empty() || it->interrupted) {
+      failed.error = fmt::format("member {} {}: the group is not scored", m,
+                                 it == scored.end() ? "did not run"
+                                 : it->interrupted  ? "was interrupted"
+                                                    : "failed");
+      return failed;
+    }
+    try {
+      runs.push_back(compare::load_run(o.out / m));
+    } catch (const Error& e) {
+      failed.error = fmt::format("member {}: {}", m, e.what());
+      return failed;
+    }
+  }
+  const auto start = clock::now();
+  auto card = compare::score_group(g, std::move(runs), dir);
+  card.wall_time_s = std::chrono::duration<double>(clock::now() - start).count();
+  card.stage_s["score"] = card.wall_time_s;
+  std::filesystem::create_directories(dir);
+  compare::Scorecard one;
+  one.provenance = compare::make_provenance("granbench suite (group " + g.name + ")");
+  one.cases.push_back(card);
+  compare::write_scorecard(dir / "scorecard.json", one);
+  return card;
+}
+
+}  // namespace
+
 SuiteResult run_suite(const SuiteOptions& o) {
   const auto cases = load_suite_cases(o.cases, o.variant, o.set);
+  const auto groups = load_suite_groups(o, cases);
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const int jobs = std::clamp(o.jobs > 0 ? o.jobs : cores, 1, static_cast<int>(cases.size()));
   const int threads = o.threads > 0 ? o.threads : std::max(1, cores / jobs);  // jobs x threads <= cores
@@ -257,6 +339,15 @@ SuiteResult run_suite(const SuiteOptions& o) {
   }
   for (auto& s : scores)
     if (s) result.card.cases.push_back(std::move(*s));
+  if (!stopping) {
+    for (const auto& g : groups) {
+      auto score = score_suite_group(g, o, result.card.cases);
+      if (!score) continue;
+      say(fmt::format("group {} ({}): {}{}", g.name, g.variant, summary(*score),
+                      score->error.empty() ? "" : " — " + score->error));
+      result.card.cases.push_back(std::move(*score));
+    }
+  }
   result.interrupted = stopping;
   result.card.provenance.wall_time_s = std::chrono::duration<double>(clock::now() - start).count();
   return result;

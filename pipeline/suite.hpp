@@ -19,14 +19,18 @@ namespace gb::pipeline {
 // Throws InputError for a path that is neither, or for a folder with no case.toml.
 std::vector<std::filesystem::path> find_cases(const std::vector<std::filesystem::path>& inputs);
 
+// The group files (group.toml: core::Group) in the folders given, sorted; files given by name are not groups.
+std::vector<std::filesystem::path> find_groups(const std::vector<std::filesystem::path>& inputs);
+
 struct SuiteOptions {
-  std::vector<std::filesystem::path> cases;  // from find_cases
-  std::filesystem::path out;                 // DIR/<case name>/... and DIR/scorecard.json
-  int jobs = 0;                              // cases at once; 0: one per core (at most one per case)
-  int threads = 0;                           // threads per case; 0: cores / jobs (no oversubscription)
-  std::string variant = "ci";                // cases without it run as written ("full")
-  std::vector<std::string> set;              // --set overrides for every case
-  std::filesystem::path executable;          // the granbench command that runs one case (`pipeline`)
+  std::vector<std::filesystem::path> cases;   // from find_cases
+  std::vector<std::filesystem::path> groups;  // from find_groups: scored once all their members have run
+  std::filesystem::path out;                  // DIR/<case name>/... and DIR/scorecard.json
+  int jobs = 0;                               // cases at once; 0: one per core (at most one per case)
+  int threads = 0;                            // threads per case; 0: cores / jobs (no oversubscription)
+  std::string variant = "ci";                 // cases without it run as written ("full")
+  std::vector<std::string> set;               // --set overrides for every case
+  std::filesystem::path executable;           // the granbench command that runs one case (`pipeline`)
   // Reuse a case's scorecard from an earlier suite into the same DIR when neither the case as run (resolved,
   // with the files it reads) nor the executable has changed since; false: run every case again.
   bool resume = true;

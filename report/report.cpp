@@ -14,6 +14,7 @@
 #include "compare/run_data.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "report/experiments_decay.hpp"
 #include "report/figures.hpp"
 
 namespace gb::report {
@@ -122,6 +123,15 @@ ReportResult write_report(const ReportOptions& options) {
   for (auto& section : r.page.cases) {
     const auto& c = section.score;
     const std::string sub = case_folder(c, used);
+    if (!c.members.empty()) {
+      std::string members;
+      for (const auto& m : c.members)
+        members += (members.empty() ? "" : ", ") + m;
+      section.notes.push_back(fmt::format(
+          "a group: its targets read the runs of {} at once; their figures are in the members' sections",
+          members));
+      continue;
+    }
     const fs::path run_dir = find_run_dir(options.suite_dir, c);
     if (run_dir.empty()) {
       section.notes.push_back(
@@ -163,6 +173,19 @@ ReportResult write_report(const ReportOptions& options) {
       r.page.suite_figures.push_back(write_experiments_sigma_figure(experiments, out, "suite"));
     } catch (const Error& e) {
       r.page.suite_notes.push_back(fmt::format("the experiments' average Σ: not drawn: {}", e.what()));
+    }
+  }
+  if (experiments.size() >= 2) {
+    for (const auto& c : card.cases) {
+      if (c.members.empty()) continue;
+      try {
+        if (auto fig = write_experiments_decay_figure(experiments, c, out, "suite")) {
+          r.page.suite_figures.push_back(std::move(*fig));
+        }
+      } catch (const Error& e) {
+        r.page.suite_notes.push_back(
+            fmt::format("the experiments' regime II ({}): not drawn: {}", c.name, e.what()));
+      }
     }
   }
   if (!collapse.empty()) {

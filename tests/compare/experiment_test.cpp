@@ -91,6 +91,22 @@ TEST(ExperimentScore, TheEnsembleSpreadJoinsTheUncertainty) {
   EXPECT_GE(s.measured.uncertainty, 0.01);
 }
 
+TEST(ExperimentScore, TheEnsembleSizeAtWhichTheSpreadSettles) {
+  // Values in order {0.02 (nominal), 0.01, 0.03, 0.02, 0.02}: the sd of all five is sqrt(2e-4 / 4) = 0.00707;
+  // of the first four sqrt(2e-4 / 3) = 0.00816 (15 % off: within 20 %), of the first three 0.01 (41 % off).
+  RunData run;
+  run.resolved = core::parse_case(experiment_toml, "/cases/e/case.toml");
+  run.dir = "/run/e";
+  RunData model = side_run(0.02);
+  for (const double f : {0.01, 0.03, 0.02, 0.02})
+    model.ensemble.push_back(side_run(f));
+  run.sides.push_back(model);
+  const Score s = evaluate_in_case(run.resolved.targets.at(0), run);
+  ASSERT_EQ(s.status, Status::pass) << s.error;
+  EXPECT_NEAR(s.measured.details.at("ensemble_sd"), std::sqrt(2e-4 / 4.0), 1e-15);
+  EXPECT_EQ(s.measured.details.at("ensemble_settles_at"), 4.0);
+}
+
 TEST(ExperimentScore, AMissingSideIsAnError) {
   RunData run;
   run.resolved = core::parse_case(experiment_toml, "/cases/e/case.toml");

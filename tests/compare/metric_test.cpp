@@ -41,13 +41,13 @@ TEST(Metrics, TheRegistryHasTheDocumentedMetricsOnce) {
     EXPECT_FALSE(m.summary.empty()) << m.name;
     EXPECT_FALSE(m.sources.empty()) << m.name;
     EXPECT_TRUE(m.evaluate) << m.name;
-    EXPECT_TRUE(m.reads_scene || m.reads_pairs) << m.name;
+    EXPECT_TRUE(m.reads_scene || m.reads_pairs || m.reads_group) << m.name;
   }
   for (const char* name :
        {"sigma_exponent", "sigma_prefactor_ratio", "t_jam", "energy_after_jam", "late_decay_gamma",
         "rotational_fraction", "tail_alpha", "tail_kurtosis", "tail_aic_exponential_minus_gaussian",
         "momentum_drift", "angular_momentum_drift", "piv_energy_ratio", "pair_energy_ratio",
-        "pair_head_on_eps_n", "rms_log_energy", "ks_velocity"}) {
+        "pair_head_on_eps_n", "rms_log_energy", "ks_velocity", "late_decay_gamma_joint"}) {
     EXPECT_TRUE(names.contains(name)) << name;
   }
 }

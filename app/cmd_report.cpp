@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-// granbench report SUITE_DIR [--out DIR] [--jobs N] [--against OTHER]: the suite's results as a page
-// (docs/report.md) -> SUITE_DIR/report/index.html. Exit status: 0 written; 2 bad input (no scorecard.json, an
-// OUT that is not a report); 3 a figure could not be drawn (gnuplot missing or failed; the page is still
-// written, saying so).
+// granbench report SUITE_DIR [--out DIR] [--jobs N] [--against OTHER] [--bench RESULTS_TSV]: the suite's
+// results as a page (docs/report.md) -> SUITE_DIR/report/index.html. Exit status: 0 written; 2 bad input (no
+// scorecard.json, an OUT that is not a report); 3 a figure could not be drawn (gnuplot missing or failed; the
+// page is still written, saying so).
 #include <fmt/core.h>
 
 #include <memory>
@@ -16,7 +16,7 @@ void add_report_command(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand(
       "report", "The suite's results as a page with the paper's figures -> SUITE_DIR/report/");
   struct Args {
-    std::string suite_dir, out, gnuplot = "gnuplot", against;
+    std::string suite_dir, out, gnuplot = "gnuplot", against, bench;
     int jobs = 0;
   };
   auto a = std::make_shared<Args>();
@@ -28,6 +28,9 @@ void add_report_command(CLI::App& app, int& status) {
   cmd->add_option("--against", a->against,
                   "a second suite folder (or scorecard.json): every target in both, with the change, largest "
                   "first");
+  cmd->add_option("--bench", a->bench,
+                  "scripts/bench.sh's results.tsv, drawn as the speed chart (default: "
+                  "SUITE_DIR/../bench/results.tsv when it exists)");
   cmd->callback([a, &status] {
     report::ReportOptions o;
     o.suite_dir = a->suite_dir;
@@ -35,6 +38,7 @@ void add_report_command(CLI::App& app, int& status) {
     o.jobs = a->jobs;
     o.gnuplot = a->gnuplot;
     o.against = a->against;
+    o.bench = a->bench;
     const auto r = report::write_report(o);
     std::size_t figures = r.page.suite_figures.size();
     for (const auto& c : r.page.cases)

@@ -177,6 +177,22 @@ void notes(std::string& h, const std::vector<std::string>& ns) {
   h += "</ul>\n";
 }
 
+void overlay_section(std::string& h, const Comparison& c) {
+  if (c.overlays.empty() && c.overlay_notes.empty()) return;
+  h += fmt::format("<h3 id=\"overlays\">Curves against {}</h3>\n", escape_html(c.against));
+  h += "<p>Per case in both runs: this run solid, the other dashed; each figure's CSV holds both runs' "
+       "columns.</p>\n";
+  notes(h, c.overlay_notes);
+  for (const auto& o : c.overlays) {
+    h += fmt::format("<section class=\"overlay\" data-case=\"{}\" data-figures=\"{}\">\n<h4>{} ({})</h4>\n",
+                     escape_html(o.case_name), o.figures.size(), escape_html(o.case_name),
+                     escape_html(o.variant));
+    figures(h, o.figures);
+    notes(h, o.notes);
+    h += "</section>\n";
+  }
+}
+
 }  // namespace
 
 int status_rank(compare::Status s) {
@@ -303,7 +319,10 @@ std::string render_html(const Page& page) {
     }
     h += "</ul>\n";
   }
-  if (page.comparison) comparison_section(h, *page.comparison);
+  if (page.comparison) {
+    comparison_section(h, *page.comparison);
+    overlay_section(h, *page.comparison);
+  }
   h += "<h2 id=\"targets\">All targets, failing first</h2>\n";
   target_table(h, page.rows, true, "all-targets");
 

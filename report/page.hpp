@@ -66,6 +66,13 @@ struct ChangeRow {
   compare::Status status = compare::Status::error, other_status = compare::Status::error;
 };
 
+// The curves of a case of both runs overlaid (report/overlay.hpp), or why there are none.
+struct CaseOverlay {
+  std::string case_name, variant;
+  std::vector<Figure> figures;
+  std::vector<std::string> notes;
+};
+
 struct Comparison {
   std::string against;  // the other suite folder, as given
   compare::Provenance other;
@@ -73,6 +80,10 @@ struct Comparison {
   // then those without an uncertainty, then those not finite in both; ties in the scorecard's order.
   std::vector<ChangeRow> rows;
   std::vector<std::string> only_here, only_there;  // "case (variant) target N metric source"
+  // One per case of this run: both runs' curves overlaid, or the reason there are none (the case is not in
+  // the other run, or its run folder is not there).
+  std::vector<CaseOverlay> overlays;
+  std::vector<std::string> overlay_notes;  // for all cases (OTHER is a lone scorecard.json)
 };
 
 // The targets of `card` that `other` also has, with both values and the change, sorted as above.

@@ -14,7 +14,9 @@
 #include "compare/run_data.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "report/bench_chart.hpp"
 #include "report/figures.hpp"
+#include "report/overlay.hpp"
 
 namespace gb::report {
 
@@ -70,6 +72,18 @@ void prepare_out(const fs::path& out) {
   fs::create_directories(out);
 }
 
+// The other run's folder of a case (--against): OTHER_DIR/<name>, or the scorecard's run_dir when it is
+// relative (under OTHER_DIR), or OTHER_DIR itself when it is a run folder (granbench pipeline). Never an
+// absolute run_dir: the folder a scorecard once named may hold a later run by now (a baseline's, a previous
+// gate's), whose curves are not the scorecard's.
+fs::path other_run_dir(const fs::path& other_dir, const compare::CaseScore& c) {
+  if (!c.name.empty() && is_run_folder(other_dir / c.name)) return other_dir / c.name;
+  if (!c.run_dir.empty() && fs::path(c.run_dir).is_relative() && is_run_folder(other_dir / c.run_dir))
+    return other_dir / c.run_dir;
+  if (is_run_folder(other_dir)) return other_dir;
+  return {};
+}
+
 }  // namespace
 
 fs::path find_run_dir(const fs::path& suite_dir, const compare::CaseScore& c) {
@@ -95,6 +109,8 @@ ReportResult write_report(const ReportOptions& options) {
   compare::Scorecard card = compare::read_scorecard(card_file);
   read_run_provenance(card_file, card.provenance);
   std::optional<Comparison> comparison;
+  compare::Scorecard other_card;
+  fs::path other_dir;  // where the other run's case folders are looked for
   if (!options.against.empty()) {
     const fs::path other =
         fs::is_directory(options.against) ? options.against / "scorecard.json" : options.against;
@@ -104,10 +120,40 @@ ReportResult write_report(const ReportOptions& options) {
                       "or pipeline, or its scorecard.json)",
                       options.against.string()));
     }
+    other_dir = other.parent_path();
+    if (other_dir.empty()) other_dir = ".";
     try {
-      comparison = compare_scorecards(card, compare::read_scorecard(other), options.against.string());
+      other_card = compare::read_scorecard(other);
+      comparison = compare_scorecards(card, other_card, options.against.string());
     } catch (const InputError& e) {
       throw InputError(fmt::format("--against {}: {}", options.against.string(), e.what()));
+    }
+  }
+  // The speed chart: --bench (bad input: exit 2 before anything is written), else the results of the last
+  // `make bench` beside the suite's folder when there are any (a note when they cannot be read).
+  std::vector<BenchConfig> bench;
+  std::string bench_note;
+  fs::path bench_file = options.bench;
+  if (!bench_file.empty()) {
+    try {
+      bench = bench_configs(read_bench_results(bench_file));
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("--bench {}", e.what()));
+    }
+  } else {
+    fs::path d = fs::absolute(options.suite_dir).lexically_normal();
+    if (d.filename().empty()) d = d.parent_path();  // "run/full/"
+    bench_file = d.parent_path() / "bench" / "results.tsv";
+    if (fs::is_regular_file(bench_file)) {
+      try {
+        bench = bench_configs(read_bench_results(bench_file));
+      } catch (const InputError& e) {
+        bench_note = fmt::format("the speed chart: not drawn: {}", e.what());
+      }
+    } else {
+      bench_note =
+          fmt::format("no benchmark results (--bench FILE, or {} as `make bench` writes it): no speed chart",
+                      bench_file.string());
     }
   }
   const fs::path out = options.out.empty() ? options.suite_dir / "report" : options.out;
@@ -119,11 +165,90 @@ ReportResult write_report(const ReportOptions& options) {
   std::vector<CollapseCurve> collapse;
   std::vector<ExperimentSigma> experiments;
   std::set<std::string> used;
+  bool other_has_runs = false;
+  if (r.page.comparison) {
+    for (const auto& oc : other_card.cases)
+      other_has_runs = other_has_runs || !other_run_dir(other_dir, oc).empty();
+    if (!other_has_runs) {
+      r.page.comparison->overlay_notes.push_back(
+          fmt::format("{}: no run folder of any case beside its scorecard.json (looked in {}): no curve "
+                      "overlays, only the "
+                      "table of changes",
+                      options.against.string(), other_dir.string()));
+    }
+  }
+  const std::string here_label = run_label("this run", card.provenance);
+  const std::string other_label = run_label("other run", other_card.provenance);
   for (auto& section : r.page.cases) {
     const auto& c = section.score;
     const std::string sub = case_folder(c, used);
     const fs::path run_dir = find_run_dir(options.suite_dir, c);
+    CaseOverlay* overlay = nullptr;
+    if (other_has_runs) {
+      auto& list = r.page.comparison->overlays;
+      list.push_back(CaseOverlay{c.name, c.variant, {}, {}});
+      overlay = &list.back();
+    }
+    // The case in the other run: none, and the overlay says only that.
+    const compare::CaseScore* oc = nullptr;
+    if (overlay) {
+      for (const auto& x : other_card.cases)
+        if (x.name == c.name && x.variant == c.variant) oc = &x;
+      if (!oc) {
+        overlay->notes.push_back(fmt::format("not in {} (no case {} of variant {}): no curve overlays",
+                                             options.against.string(), c.name, c.variant));
+        overlay = nullptr;
+      }
+    }
+    // Both runs' curves of the case (or of each side of an experiment) overlaid, in <case>/against/.
+    const auto overlay_case = [&](const compare::RunData& run) {
+      if (!overlay) return;
+      const fs::path other_folder = other_run_dir(other_dir, *oc);
+      if (other_folder.empty()) {
+        overlay->notes.push_back(
+            fmt::format("no run folder of the case in {} (looked for {}): no curve overlays",
+                        options.against.string(), (other_dir / c.name).string()));
+        return;
+      }
+      try {
+        const compare::RunData other_run = compare::load_run(other_folder);
+        std::vector<std::pair<const compare::RunData*, const compare::RunData*>> pairs;
+        if (run.resolved.is_experiment()) {
+          for (const auto& side : run.sides) {
+            if (const auto* os = other_run.find_side(side.side)) {
+              pairs.emplace_back(&side, os);
+            } else {
+              overlay->notes.push_back(
+                  fmt::format("{}: no such side in {}", side.side, other_folder.string()));
+            }
+          }
+        } else {
+          pairs.emplace_back(&run, &other_run);
+        }
+        for (const auto& [a, b] : pairs) {
+          compare::CaseScore sa = c, sb = *oc;
+          if (!a->side.empty()) {
+            std::erase_if(sa.targets, [&](const auto& ts) { return ts.target.side != a->side; });
+            std::erase_if(sb.targets, [&](const auto& ts) { return ts.target.side != a->side; });
+          }
+          const std::string prefix = a->side.empty() ? std::string() : a->side + ": ";
+          CaseFigures figs =
+              write_overlay_figures(OverlayRun{a, &sa, here_label}, OverlayRun{b, &sb, other_label}, out,
+                                    sub + "/against" + (a->side.empty() ? "" : "/" + a->side));
+          for (auto& f : figs.figures) {
+            f.title = prefix + f.title;
+            overlay->figures.push_back(std::move(f));
+          }
+          for (auto& n : figs.notes)
+            overlay->notes.push_back(prefix + n);
+        }
+      } catch (const Error& e) {
+        overlay->notes.push_back(
+            fmt::format("{}: cannot be read: {}: no curve overlays", other_folder.string(), e.what()));
+      }
+    };
     if (run_dir.empty()) {
+      if (overlay) overlay->notes.push_back("no run folder of this run: no curve overlays");
       section.notes.push_back(
           fmt::format("no run folder found (looked for {} and run_dir \"{}\"): no figures",
                       (options.suite_dir / c.name).string(), c.run_dir));
@@ -131,6 +256,7 @@ ReportResult write_report(const ReportOptions& options) {
     }
     try {
       const compare::RunData run = compare::load_run(run_dir);
+      overlay_case(run);
       if (run.resolved.is_experiment()) {
         ExperimentSigma es;
         if (experiment_sigma(run, c.name, es)) experiments.push_back(std::move(es));
@@ -172,9 +298,19 @@ ReportResult write_report(const ReportOptions& options) {
         "no jamming-front case (a simulated sigma_prefactor_ratio target): no collapse");
   }
 
+  if (!bench.empty()) {
+    r.page.suite_figures.push_back(write_bench_figure(bench, out, "suite", bench_file.string()));
+  } else if (!bench_note.empty()) {
+    r.page.suite_notes.push_back(bench_note);
+  }
+
   std::vector<Figure> all = r.page.suite_figures;
   for (const auto& s : r.page.cases)
     all.insert(all.end(), s.figures.begin(), s.figures.end());
+  if (r.page.comparison) {
+    for (const auto& o : r.page.comparison->overlays)
+      all.insert(all.end(), o.figures.begin(), o.figures.end());
+  }
   // The animations first: they take longest (about 0.5 s each against 0.15 s), so the jobs end together.
   std::stable_partition(all.begin(), all.end(), [](const Figure& f) { return f.png.ends_with(".gif"); });
   const int jobs =
@@ -195,6 +331,10 @@ ReportResult write_report(const ReportOptions& options) {
   drop_failed(r.page.suite_figures, r.page.suite_notes);
   for (auto& s : r.page.cases)
     drop_failed(s.figures, s.notes);
+  if (r.page.comparison) {
+    for (auto& o : r.page.comparison->overlays)
+      drop_failed(o.figures, o.notes);
+  }
 
   r.index = out / "index.html";
   core::write_text_atomically(r.index, render_html(r.page));

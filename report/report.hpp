@@ -19,6 +19,9 @@ struct ReportOptions {
   std::string gnuplot = "gnuplot";  // the command that draws the figures
   // --against: a second suite folder (or its scorecard.json) whose targets are shown beside these
   std::filesystem::path against;
+  // --bench: scripts/bench.sh's results.tsv, drawn as the suite's speed chart. Empty: SUITE_DIR/../bench/
+  // results.tsv when it exists (where `make bench` keeps it beside run/suite and run/full).
+  std::filesystem::path bench;
 };
 
 struct ReportResult {
@@ -30,7 +33,8 @@ struct ReportResult {
 
 // Throws InputError when SUITE_DIR has no scorecard.json (naming it) or the scorecard does not parse, or when
 // OUT exists, is not empty and is not a report (it is replaced only when it holds an index.html), or when
-// `against` is given and has no scorecard.json or it does not parse (naming it; nothing is written then).
+// `against` is given and has no scorecard.json or it does not parse, or when `bench` is given and cannot be
+// read (naming it; nothing is written then).
 ReportResult write_report(const ReportOptions& options);
 
 // The run folder of a case of the scorecard: SUITE_DIR/<name> when it exists, else the scorecard's run_dir

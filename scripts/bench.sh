@@ -7,7 +7,9 @@
 # (set-up excluded in both: granbench times Simulation::advance, LAMMPS reports "Loop time"). LAMMPS runs on
 # `threads` MPI ranks (this Debian build has no OPENMP package).
 # Environment: REPS (default 5), CONFIGS ("scene:N:threads ..."), STEPS_BUDGET (particle-steps per run), MIN_STEPS
-# (default 1000: shorter runs of 2 threads on this shared 2-CPU machine are at the mercy of one time slice), OUT (dir).
+# (default 1000: shorter runs of 2 threads on this shared 2-CPU machine are at the mercy of one time slice), OUT (dir
+# of the work files, default a temporary one), BENCH_OUT (default run/bench of the repository: where results.tsv is
+# kept when every row is done, beside run/suite and run/full, so that `granbench report run/full` draws it).
 set -euo pipefail
 
 GB=${1:?usage: scripts/bench.sh path/to/granbench}
@@ -17,6 +19,7 @@ REPS=${REPS:-5}
 CONFIGS=${CONFIGS:-"approach:10000:1 jammed:10000:1 approach:100000:1 approach:100000:2 jammed:100000:1 jammed:100000:2"}
 STEPS_BUDGET=${STEPS_BUDGET:-20000000}
 OUT=${OUT:-$(mktemp -d /tmp/granbench-bench.XXXXXX)}
+BENCH_OUT=${BENCH_OUT:-$HERE/run/bench}
 XGT=11.93  # LAMMPS tangential damping x_gt: x_gt eta_n = beta = 1 at overlap 1e-3 (docs/performance.md)
 
 LMP=$(command -v lmp || command -v lmp_serial || true)
@@ -78,4 +81,9 @@ for k in keys:
         med[code] = statistics.median(v)
     print(f"{k[0]:<9} {k[1]:>8} {k[2]:>7} {med['granbench']:>11.3e} {med['lammps']:>11.3e} {med['granbench']/med['lammps']:>6.2f}")
 PY
-echo "bench: raw runs in $results" >&2
+# Kept whole or not at all: a run cut short leaves the previous results.tsv in place.
+mkdir -p "$BENCH_OUT"
+cp "$results" "$BENCH_OUT/results.tsv.tmp-$$"
+mv "$BENCH_OUT/results.tsv.tmp-$$" "$BENCH_OUT/results.tsv"
+echo "bench: raw runs in $BENCH_OUT/results.tsv (granbench report SUITE_DIR --bench FILE; found beside the suite" \
+  "folders by default)" >&2

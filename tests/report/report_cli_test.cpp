@@ -3,8 +3,12 @@
 // that fails by construction, and 4 pair collisions): the page lists every target of the suite's
 // scorecard.json with its status, the failing ones first and alone in the failing table; every image it shows
 // is a PNG and every data file and script it links exists; the CSVs hold the run's numbers (read here from
-// observables.csv and pairs.csv); bad input exits 2 naming the folder; the HTML checker finds no error; a
-// headless Chromium loads every image (skipped when Chromium is not installed; scripts/setup.sh installs it).
+// observables.csv and pairs.csv); bad input exits 2 naming the folder; `--against` a copy of the suite
+// without one case pairs the other case's targets with change 0 and overlays its curves (the CSV against both
+// runs' observables.csv), and says why the missing case has none; `--bench` draws the speed chart of a
+// results.tsv written here; the HTML checker finds no error; one headless Chromium, driven in real time over
+// the DevTools protocol, loads every image and sees the animation play (skipped when Chromium is not
+// installed; scripts/setup.sh installs it).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -283,12 +287,59 @@ TEST_F(ReportCli, AFolderWithoutAScorecardExitsTwoNamingIt) {
   EXPECT_FALSE(fs::exists(empty / "report"));
 }
 
-TEST_F(ReportCli, AgainstItselfEveryTargetIsPairedWithNoChange) {
-  const auto out = dir_ / "against_self";
-  const auto r = granbench(
-      "report " + gb::test::quoted(suite_.string(), "--against", suite_.string(), "--out", out.string()));
+// The suite copied as "the other run" without its tiny_pairs case (folder and scorecard entry).
+fs::path other_without_pairs(const fs::path& suite, const fs::path& other) {
+  fs::remove_all(other);
+  fs::create_directories(other);
+  for (const auto& e : fs::directory_iterator(suite)) {
+    const auto name = e.path().filename().string();
+    if (name == "report" || name == "tiny_pairs") continue;
+    fs::copy(e.path(), other / name, fs::copy_options::recursive);
+  }
+  std::ifstream in(suite / "scorecard.json");
+  auto card = nlohmann::json::parse(in);
+  auto& cases = card.at("cases");
+  cases.erase(std::remove_if(cases.begin(), cases.end(),
+                             [](const nlohmann::json& c) { return c.at("name") == "tiny_pairs"; }),
+              cases.end());
+  std::ofstream(other / "scorecard.json") << card.dump(1);
+  return other;
+}
+
+// E_T/E0 of a run from its observables.csv (E0 = E_T + E_R at the last row without contacts before the first
+// with one, docs/compare.md), one value per row.
+std::vector<double> energy_over_e0(const fs::path& run) {
+  const auto obs = read_csv(run / "observables.csv");
+  const auto& head = obs.at(0);
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
+  };
+  std::size_t impact = 1;
+  while (impact + 1 < obs.size() && std::stod(obs[impact + 1][col("contacts")]) == 0.0)
+    ++impact;
+  const double e0 = std::stod(obs[impact][col("E_T")]) + std::stod(obs[impact][col("E_R")]);
+  std::vector<double> e;
+  for (std::size_t i = 1; i < obs.size(); ++i)
+    e.push_back(std::stod(obs[i][col("E_T")]) / e0);
+  return e;
+}
+
+TEST_F(ReportCli, AgainstAnotherSuiteOverlaysTheCurvesOfTheCasesInBothAndDrawsTheSpeedChart) {
+  const auto other = other_without_pairs(suite_, dir_ / "other_suite");
+  // a results.tsv of scripts/bench.sh: one configuration, 3 runs of each code
+  const auto bench = dir_ / "results.tsv";
+  std::ofstream(bench)
+      << "scene\tn\tthreads\tsteps\tcode\trep\tparticle_steps_per_s\n"
+         "approach\t2000\t1\t1000\tgranbench\t1\t3e7\napproach\t2000\t1\t1000\tlammps\t1\t1e7\n"
+         "approach\t2000\t1\t1000\tgranbench\t2\t2e7\napproach\t2000\t1\t1000\tlammps\t2\t1.2e7\n"
+         "approach\t2000\t1\t1000\tgranbench\t3\t2.5e7\napproach\t2000\t1\t1000\tlammps\t3\t0.9e7\n";
+  const auto out = dir_ / "against_other";
+  const auto r = granbench("report " + gb::test::quoted(suite_.string(), "--against", other.string(), "--out",
+                                                        out.string(), "--bench", bench.string()));
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string html = read_text(out / "index.html");
+  // the changes: every target of tiny_scene paired with change 0 (the same run's numbers), tiny_pairs' only
+  // here
   const auto start = html.find("<table id=\"changes-table\">");
   ASSERT_NE(start, std::string::npos);
   const std::string t = html.substr(start, html.find("</table>", start) - start);
@@ -300,12 +351,51 @@ TEST_F(ReportCli, AgainstItselfEveryTargetIsPairedWithNoChange) {
   }
   std::set<std::pair<std::string, int>> expected;
   for (const auto& c : card_.at("cases")) {
-    for (std::size_t i = 0; i < c.at("targets").size(); ++i)
-      expected.emplace(c.at("name").get<std::string>(), static_cast<int>(i) + 1);
+    for (std::size_t i = 0; c.at("name") == "tiny_scene" && i < c.at("targets").size(); ++i)
+      expected.emplace("tiny_scene", static_cast<int>(i) + 1);
   }
   EXPECT_EQ(paired, expected);
   EXPECT_THAT(r.output,
-              HasSubstr(std::to_string(expected.size()) + " targets in both, 0 only here, 0 only there"));
+              HasSubstr(std::to_string(expected.size()) + " targets in both, 2 only here, 0 only there"));
+  // the curves: tiny_scene is in both: E_T/E0, Sigma and P(v_x) at its velocity target's 0.1 s; tiny_pairs
+  // only here
+  EXPECT_THAT(html, HasSubstr("<h3 id=\"overlays\">Curves against " + other.string() + "</h3>"));
+  EXPECT_THAT(html, HasSubstr("<section class=\"overlay\" data-case=\"tiny_scene\" data-figures=\"3\">"));
+  EXPECT_THAT(html, HasSubstr("<section class=\"overlay\" data-case=\"tiny_pairs\" data-figures=\"0\">"));
+  EXPECT_THAT(html, HasSubstr("<li>not in " + other.string() + " (no case tiny_pairs of variant "));
+  for (const std::string f : {"tiny_scene/against/energy.png", "tiny_scene/against/sigma.png",
+                              "tiny_scene/against/velocity_t0.1.png", "suite/bench.png"}) {
+    EXPECT_THAT(html, HasSubstr("<img src=\"" + f + "\"")) << f;
+    EXPECT_TRUE(valid_png(out / f)) << f;
+  }
+  // the overlay's CSV: both runs' E_T/E0 columns, each equal to its own run's observables.csv
+  const auto csv = read_csv(out / "tiny_scene" / "against" / "energy_curves.csv");
+  ASSERT_GT(csv.size(), 10u);
+  EXPECT_EQ(csv[0][1], "E_T_over_E0_simulation_this");
+  EXPECT_EQ(csv[0][3], "E_T_over_E0_simulation_other");
+  const auto here = energy_over_e0(suite_ / "tiny_scene"), there = energy_over_e0(other / "tiny_scene");
+  ASSERT_EQ(csv.size(), here.size() + 1);
+  ASSERT_EQ(there.size(), here.size());
+  for (std::size_t i = 0; i < here.size(); i += 17) {
+    EXPECT_NEAR(std::stod(csv[i + 1][1]), here[i], 1e-6) << i;
+    EXPECT_NEAR(std::stod(csv[i + 1][3]), there[i], 1e-6) << i;
+  }
+  // the speed chart: medians 2.5e7 and 1e7 of the three runs, min-max 2e7-3e7 and 0.9e7-1.2e7, ratio 2.5
+  const auto speed = read_csv(out / "suite" / "bench_configs.csv");
+  ASSERT_EQ(speed.size(), 2u);
+  EXPECT_THAT(speed[1], testing::ElementsAre("0", "approach N=2000 T=1", "25000000", "20000000", "30000000",
+                                             "10000000", "9000000", "12000000", "2.5"));
+}
+
+TEST_F(ReportCli, ABadBenchExitsTwoNamingItsLineAndWritesNothing) {
+  const auto bad = dir_ / "bad_results.tsv";
+  std::ofstream(bad) << "scene,n\n";
+  const auto out2 = dir_ / "bad_bench";
+  const auto b = granbench(
+      "report " + gb::test::quoted(suite_.string(), "--bench", bad.string(), "--out", out2.string()));
+  EXPECT_EQ(b.status, 2) << b.output;
+  EXPECT_THAT(b.output, HasSubstr("--bench " + bad.string() + ": line 1: expected the header"));
+  EXPECT_FALSE(fs::exists(out2));
 }
 
 TEST_F(ReportCli, ABadAgainstExitsTwoNamingItAndWritesNothing) {
@@ -343,31 +433,27 @@ std::string chromium() {
   return {};
 }
 
-std::string fmt_probe(std::size_t images, std::size_t failing) {
-  return "data-probe=\"" + std::to_string(images) + "/" + std::to_string(images) + "/" +
-         std::to_string(failing) + "\"";
-}
-
-TEST_F(ReportCli, HeadlessChromiumLoadsEveryImageAndShowsTheFailingTargets) {
+TEST_F(ReportCli, HeadlessChromiumLoadsEveryImageShowsTheFailingTargetsAndPlaysTheAnimation) {
   const std::string browser = chromium();
   if (browser.empty()) GTEST_SKIP() << "Chromium is not installed (scripts/setup.sh installs it)";
-  // A copy of the page with a probe appended, beside it so that its relative links resolve: the page itself
-  // has no script.
-  const fs::path probe = suite_ / "report" / "probe.html";
-  std::string page = html_;
-  page.insert(
-      page.rfind("</body>"),
-      "<script>window.addEventListener('load',()=>{const i=[...document.images];"
-      "document.body.setAttribute('data-probe',i.filter(x=>x.complete&&x.naturalWidth>0).length+'/'+i.length+"
-      "'/'+document.querySelectorAll('#failing-targets tbody tr').length);"
-      "});</script>");
-  std::ofstream(probe) << page;
-  const std::string flags =
-      "--headless --no-sandbox --disable-gpu --disable-background-networking "
-      "--virtual-time-budget=5000 --user-data-dir=" +
-      gb::test::quoted((dir_ / "chromium-profile").string());
-  const auto dom = gb::test::run_command(browser + " " + flags + " --dump-dom " +
-                                         gb::test::quoted("file://" + probe.string()));
+  if (std::system("python3 --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "python3 is not installed";
+  // One Chromium over the DevTools protocol on a pipe (tests/report/browser_probe.py), in real time: the
+  // page's images that loaded, its failing rows, a screenshot kept as the test's artefact
+  // (GB_BINARY_DIR/tests/report/report_screenshot.png), and three captures of each image 0.4 s apart. The
+  // GIF's 21 frames of 0.12 s loop every 2.52 s, so consecutive captures show different frames: it plays. The
+  // energy figure is the control: a still image's captures are equal.
+  const char* bin = std::getenv("GB_BINARY_DIR");
+  const fs::path shot =
+      bin ? fs::path(bin) / "tests" / "report" / "report_screenshot.png" : dir_ / "screenshot.png";
+  fs::remove(shot);
+  const std::string gif = "img[src=\"tiny_scene/animation.gif\"]", png = "img[src=\"tiny_scene/energy.png\"]";
+  const auto r = gb::test::run_command(
+      "GB_SCREENSHOT=" + gb::test::quoted(shot.string()) + "python3 " +
+      gb::test::quoted(GB_BROWSER_PROBE, browser, (suite_ / "report" / "index.html").string(),
+                       (dir_ / "chromium-profile").string(), "0.4", gif, png));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')), nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << r.output;
   std::size_t failing = 0;
   for (const auto& c : card_["cases"])
     for (const auto& t : c["targets"])
@@ -376,19 +462,16 @@ TEST_F(ReportCli, HeadlessChromiumLoadsEveryImageAndShowsTheFailingTargets) {
   for (std::size_t at = html_.find("<img "); at != std::string::npos; at = html_.find("<img ", at + 1))
     ++images;
   EXPECT_EQ(images, 7u);  // tiny_scene: energy, sigma, velocity, decay, frame, animation; tiny_pairs: pairs
-  EXPECT_THAT(dom.output, HasSubstr(fmt_probe(images, failing))) << dom.output.substr(0, 3000);
-  // That the GIF plays is not checked here: headless Chromium's virtual time does not advance GIF
-  // animations; its frames are counted by gif_images() above.
-  fs::remove(probe);
-  // the screenshot, kept as the test's artefact (GB_BINARY_DIR/tests/report/report_screenshot.png)
-  const char* bin = std::getenv("GB_BINARY_DIR");
-  const fs::path shot =
-      bin ? fs::path(bin) / "tests" / "report" / "report_screenshot.png" : dir_ / "screenshot.png";
-  fs::remove(shot);
-  const auto s = gb::test::run_command(
-      browser + " " + flags + " --window-size=1280,2400 --screenshot=" + gb::test::quoted(shot.string()) +
-      gb::test::quoted("file://" + (suite_ / "report" / "index.html").string()));
-  EXPECT_TRUE(valid_png(shot)) << s.output;
+  EXPECT_EQ(j.at("images").get<std::vector<std::size_t>>(), (std::vector<std::size_t>{images, images}));
+  EXPECT_EQ(j.at("failing_rows").get<std::size_t>(), failing);
+  EXPECT_EQ(j.at(gif).at("width"), 480) << r.output;  // the GIF's own width: the element was captured
+  const auto gif_changed = j.at(gif).at("changed").get<std::vector<int>>();
+  const auto png_changed = j.at(png).at("changed").get<std::vector<int>>();
+  ASSERT_EQ(gif_changed.size(), 2u);
+  for (const int n : gif_changed)
+    EXPECT_GT(n, 100) << r.output;
+  EXPECT_THAT(png_changed, testing::ElementsAre(0, 0)) << r.output;
+  EXPECT_TRUE(valid_png(shot)) << r.output;
 }
 
 }  // namespace

@@ -48,8 +48,11 @@ void add_report_command(CLI::App& app, int& status) {
     fmt::print("report: {}  ({} figures, {:.1f} s)\n", r.index.string(), figures, r.seconds);
     if (r.page.comparison) {
       const auto& c = *r.page.comparison;
-      fmt::print("against {}: {} targets in both, {} only here, {} only there\n", c.against, c.rows.size(),
-                 c.only_here.size(), c.only_there.size());
+      std::size_t overlays = 0;
+      for (const auto& ov : c.overlays)
+        overlays += ov.figures.size();
+      fmt::print("against {}: {} targets in both, {} only here, {} only there; {} curve overlays\n",
+                 c.against, c.rows.size(), c.only_here.size(), c.only_there.size(), overlays);
     }
     status = r.errors.empty() ? 0 : 3;
   });

@@ -355,8 +355,8 @@ TEST_F(ReportCli, AgainstAnotherSuiteOverlaysTheCurvesOfTheCasesInBothAndDrawsTh
       expected.emplace("tiny_scene", static_cast<int>(i) + 1);
   }
   EXPECT_EQ(paired, expected);
-  EXPECT_THAT(r.output,
-              HasSubstr(std::to_string(expected.size()) + " targets in both, 2 only here, 0 only there"));
+  EXPECT_THAT(r.output, HasSubstr(std::to_string(expected.size()) +
+                                  " targets in both, 2 only here, 0 only there; 3 curve overlays"));
   // the curves: tiny_scene is in both: E_T/E0, Sigma and P(v_x) at its velocity target's 0.1 s; tiny_pairs
   // only here
   EXPECT_THAT(html, HasSubstr("<h3 id=\"overlays\">Curves against " + other.string() + "</h3>"));

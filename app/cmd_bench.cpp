@@ -11,6 +11,7 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
@@ -106,8 +107,11 @@ void add_bench_command(CLI::App& app, int& status) {
     std::string lammps_data;
   };
   auto o = std::make_shared<Options>();
-  cmd->add_option("--scene", o->scene, "approach | jammed")->capture_default_str();
-  cmd->add_option("--n", o->n, "number of disks")->capture_default_str();
+  cmd->add_option("--scene", o->scene, core::quoted_list(core::keyword_names(sim::bench_scenes)))
+      ->capture_default_str();
+  cmd->add_option("--n", o->n, "number of disks (>= 2)")
+      ->check(CLI::Range(std::size_t{2}, std::numeric_limits<std::size_t>::max()))
+      ->capture_default_str();
   cmd->add_option("--steps", o->steps, "time steps timed")->capture_default_str();
   cmd->add_option("--threads", o->threads, "OpenMP threads")->capture_default_str();
   cmd->add_flag("--json", o->json, "one JSON object");

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// granbench collide --v V [--b B] [--A A --beta BETA --mu MU] [--dt DT] [--json]: one binary collision.
+// granbench collide --v V [--b B] [--A A --beta BETA --mu MU] [--dt DT] [--json]: one binary collision. The
+// law's options (--A, --beta, --mu) and their defaults are its own parameter table's.
 #include <fmt/core.h>
 
 #include <cmath>
@@ -7,6 +8,7 @@
 
 #include "app/commands.hpp"
 #include "core/case.hpp"
+#include "core/error.hpp"
 #include "core/units.hpp"
 #include "sim/collide.hpp"
 
@@ -22,30 +24,38 @@ void add_collide_command(CLI::App& app, int& status) {
   auto* cmd = app.add_subcommand("collide", "One binary collision: restitution, energy loss, contact time");
   struct Options {
     std::string v;
-    double b = 0.0, A = 10.0, beta = 1.0, mu = 0.5, dt = 0.0,
-           steps_per_contact = core::default_steps_per_contact;
+    double b = 0.0, dt = 0.0, steps_per_contact = core::default_steps_per_contact;
+    std::vector<double> law;  // the law's parameters, in the order of its table
     bool json = false;
   };
   auto o = std::make_shared<Options>();
+  // One option per parameter of the default law, with the law's own default, unit and description.
+  const core::ModelSpec default_model;
+  const auto parameters = sim::contact::law_parameters(default_model.law);
+  o->law.resize(parameters.size());  // sized once: the options below hold references into it
   cmd->add_option("--v", o->v,
                   "relative speed: reduced (e.g. 3.2e-4) or with unit (e.g. 52cm/s, paper sigma and c)")
       ->required();
-  cmd->add_option("--b", o->b, "impact parameter, sigma (0 = head-on)")->capture_default_str();
-  cmd->add_option("--A", o->A, "viscous relaxation time A, tau")->capture_default_str();
-  cmd->add_option("--beta", o->beta, "friction velocity scale beta, m/tau")->capture_default_str();
-  cmd->add_option("--mu", o->mu, "friction coefficient")->capture_default_str();
+  cmd->add_option("--b", o->b, "impact parameter, sigma (0 = head-on, < 2)")
+      ->check(CLI::Range(0.0, 2.0))
+      ->capture_default_str();
+  for (std::size_t k = 0; k < parameters.size(); ++k) {
+    o->law[k] = parameters[k].fallback;
+    cmd->add_option(fmt::format("--{}", parameters[k].key), o->law[k],
+                    fmt::format("{}, {}", parameters[k].help, parameters[k].unit))
+        ->capture_default_str();
+  }
   cmd->add_option("--dt", o->dt, "time step, tau (default: auto)");
   cmd->add_option("--steps-per-contact", o->steps_per_contact, "auto dt = t_c / this")->capture_default_str();
   cmd->add_flag("--json", o->json, "one JSON object");
-  cmd->callback([o, &status] {
-    core::ParamTable params("collide");
-    params.set("A", o->A);
-    params.set("beta", o->beta);
-    params.set("mu", o->mu);
+  cmd->callback([o, parameters, &status] {
     core::ModelSpec model;
-    model.params = params;
+    model.params = core::ParamTable("collide");
+    for (std::size_t k = 0; k < parameters.size(); ++k)
+      model.params.set(std::string(parameters[k].key), o->law[k]);
     sim::CollisionSetup setup;
     setup.v = core::parse_velocity(o->v, core::Units{}, "--v");
+    if (!(setup.v > 0.0)) throw InputError(fmt::format("--v {}: the relative speed must be > 0", o->v));
     setup.b = o->b;
     setup.law = sim::contact::make_law(model);
     if (o->dt > 0.0) setup.dt = o->dt;
@@ -64,9 +74,10 @@ void add_collide_command(CLI::App& app, int& status) {
                        {"dt", r.dt}};
       fmt::print("{}\n", j.dump());
     } else {
-      fmt::print(
-          "v = {:.6g} sigma/tau, b = {:.4g} sigma, A = {:.4g}, beta = {:.4g}, mu = {:.4g}, dt = {:.5g} tau\n",
-          setup.v, setup.b, o->A, o->beta, o->mu, r.dt);
+      std::string law;
+      for (std::size_t k = 0; k < parameters.size(); ++k)
+        law += fmt::format(", {} = {:.4g}", parameters[k].key, o->law[k]);
+      fmt::print("v = {:.6g} sigma/tau, b = {:.4g} sigma{}, dt = {:.5g} tau\n", setup.v, setup.b, law, r.dt);
       fmt::print("  eps_n                    {:.6f}\n", r.eps_n);
       fmt::print("  eps_t                    {}\n",
                  std::isfinite(r.eps_t) ? fmt::format("{:.6f}", r.eps_t) : "n/a");

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/keyword.hpp"
 #include "core/strings.hpp"
 
 namespace gb::core {
@@ -18,10 +19,7 @@ namespace gb::core {
 namespace {
 
 template <class E>
-struct Choice {
-  std::string_view name;
-  E value;
-};
+using Choice = Keyword<E>;
 
 constexpr Choice<Walls> walls_choices[] = {{"specular", Walls::specular}, {"none", Walls::none}};
 constexpr Choice<ClusterShape> shape_choices[] = {{"circle", ClusterShape::circle},
@@ -44,13 +42,6 @@ constexpr Choice<TargetSource> target_source_choices[] = {{"simulation", TargetS
                                                           {"piv", TargetSource::piv}};
 constexpr Choice<Expectation> expectation_choices[] = {{"pass", Expectation::pass},
                                                        {"fail", Expectation::fail}};
-
-template <class E, std::size_t N>
-std::string_view name_of(const Choice<E> (&choices)[N], E value) {
-  for (const auto& c : choices)
-    if (c.value == value) return c.name;
-  return "?";
-}
 
 std::string describe(const toml::node& node) {
   std::ostringstream os;
@@ -124,16 +115,10 @@ class Section {
   template <class E, std::size_t N>
   E choice(std::string_view key, E fallback, const Choice<E> (&choices)[N]) {
     const auto* node = find(key);
-    std::vector<std::string_view> names;
-    for (const auto& c : choices)
-      names.push_back(c.name);
     if (node == nullptr) return fallback;
-    if (node->is_string()) {
-      const auto value = node->as_string()->get();
-      for (const auto& c : choices)
-        if (c.name == value) return c.value;
-    }
-    throw error(node, key, fmt::format("expected {}", quoted_list(names)));
+    const std::string_view text = node->is_string() ? std::string_view(node->as_string()->get()) : "";
+    if (const auto v = find_keyword(choices, text)) return *v;
+    throw error(node, key, keyword_expectation(choices, text));
   }
 
   std::optional<Section> sub(std::string_view key) {
@@ -624,10 +609,10 @@ void merge_into(toml::table& dst, toml::table&& src) {
 }  // namespace
 
 std::string_view to_string(TargetSource v) {
-  return name_of(target_source_choices, v);
+  return keyword_name(target_source_choices, v);
 }
 std::string_view to_string(Expectation v) {
-  return name_of(expectation_choices, v);
+  return keyword_name(expectation_choices, v);
 }
 
 std::string TargetSpec::label() const {
@@ -635,19 +620,19 @@ std::string TargetSpec::label() const {
 }
 
 std::string_view to_string(Walls v) {
-  return name_of(walls_choices, v);
+  return keyword_name(walls_choices, v);
 }
 std::string_view to_string(ClusterShape v) {
-  return name_of(shape_choices, v);
+  return keyword_name(shape_choices, v);
 }
 std::string_view to_string(Packing v) {
-  return name_of(packing_choices, v);
+  return keyword_name(packing_choices, v);
 }
 std::string_view to_string(InitialSource v) {
-  return name_of(source_choices, v);
+  return keyword_name(source_choices, v);
 }
 std::string_view to_string(RampSide v) {
-  return name_of(side_choices, v);
+  return keyword_name(side_choices, v);
 }
 
 namespace {
@@ -1045,7 +1030,7 @@ std::string Case::resolved_toml() const {
       if (t.baseline_tolerance) tt.insert("baseline_tolerance", *t.baseline_tolerance);
       if (t.expect == Expectation::fail) tt.insert("expect", "fail");
       if (!t.reason.empty()) tt.insert("reason", t.reason);
-      tt.insert("units", name_of(system_choices, t.units));
+      tt.insert("units", keyword_name(system_choices, t.units));
       if (!t.side.empty()) tt.insert("side", t.side);
       for (const auto& [k, v] : t.keys) {
         std::visit(

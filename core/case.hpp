@@ -32,6 +32,8 @@ struct BoxSpec {
   double width = 0.0;  // sigma; the box is [0, width] x [0, height]
   double height = 0.0;
   Walls walls = Walls::specular;
+
+  bool operator==(const BoxSpec&) const = default;
 };
 
 // Two equal clusters, the left one moving at +v0 along x, the right one at -v0.
@@ -47,6 +49,8 @@ struct ClusterSpec {
   std::uint64_t seed = 1;
   double v0 = 0.0;   // sigma/tau
   double gap = 0.0;  // smallest surface-to-surface distance between the two clusters, sigma
+
+  bool operator==(const ClusterSpec&) const = default;
 };
 
 // [[initial.release.cluster]] (source = "release"): a cluster held at rest on one of the apparatus' ramps
@@ -63,6 +67,8 @@ struct ReleaseClusterSpec {
   double gap = 1e-3;           // relative: lattice spacing 2 sigma (1 + gap)
   double radius_spread = 0.0;  // relative: radius uniform in [1 - radius_spread, 1] sigma; mass r^2
   int line = 0;                // the table's line in the case file (for messages)
+
+  bool operator==(const ReleaseClusterSpec&) const = default;
 };
 
 struct InitialSpec {
@@ -71,6 +77,8 @@ struct InitialSpec {
   ClusterSpec clusters;
   std::vector<ReleaseClusterSpec> release;  // source = release
   double max_overlap = 1e-3;                // largest initial overlap tolerated, sigma
+
+  bool operator==(const InitialSpec&) const = default;
 };
 
 // [field]: an external body force, the apparatus' gravity (paper Sec. II); off unless the case has the
@@ -84,6 +92,8 @@ struct RampsSpec {
   double plate_width = 0.0;  // sigma: the flat plate, centred in the box; the ramps fill the rest
   double plate_height = 0.0;
   double angle_deg = 8.0;  // the ramps' slope, in (0, 90) degrees
+
+  bool operator==(const RampsSpec&) const = default;
 };
 
 struct FieldSpec {
@@ -91,11 +101,15 @@ struct FieldSpec {
   double g = 0.0;  // sigma/tau^2 (the case's default: 981 cm/s^2, converted with its sigma_cm and c)
   RampsSpec ramps;
   double tilt_x = 0.0, tilt_y = 0.0;  // uniform acceleration g (tilt_x, tilt_y); |tilt| <= 1
+
+  bool operator==(const FieldSpec&) const = default;
 };
 
 struct ModelSpec {
   std::string law = "hertz_viscoelastic";
   ParamTable params{"model"};  // the law's own parameters, reduced units; the law validates them
+
+  bool operator==(const ModelSpec&) const = default;
 };
 
 // Default auto step: t_c / 200. Chosen by tests/sim/collision_test.cpp: ε_n of a viscoelastic head-on
@@ -117,6 +131,8 @@ struct RunSpec {
   // The impact on this run's clock (tau), when it was measured (an experiment's film, or the model run from
   // the state measured on it); empty: found from the run (compare/inputs.hpp).
   std::optional<double> impact_time;
+
+  bool operator==(const RunSpec&) const = default;
 };
 
 // [film.imperfections]: what makes a render look like the paper's film of dry ice (piv/render.hpp,
@@ -133,6 +149,8 @@ struct FilmImperfections {
   double exposure = 0.0;  // tau
   int blur_samples = 8;
   std::uint64_t seed = 1;
+
+  bool operator==(const FilmImperfections&) const = default;
 };
 
 // [film]: the run is filmed as the experiment's camera would (render), and the film is measured (PIV), so
@@ -144,6 +162,8 @@ struct FilmSpec {
   int height = 1200;
   double start = 0.0;  // tau: the first frame filmed (the film's clock starts there)
   FilmImperfections imperfections;
+
+  bool operator==(const FilmSpec&) const = default;
 };
 
 // [experiment]: the case is an experiment: a film (real, or made from an apparatus case: a reconstruction)
@@ -164,6 +184,8 @@ struct ExperimentSpec {
   bool true_state = true;               // reconstructions: also run from the apparatus's true state
   std::vector<std::string> models;      // [experiment.models.<name>]: further model sides
   std::vector<std::string> models_why;  // each one's `why`
+
+  bool operator==(const ExperimentSpec&) const = default;
 };
 
 // [pairs]: isolated two-disk collisions (paper Sec. IV A), each its own short run, instead of a scene.
@@ -172,6 +194,8 @@ struct PairsSpec {
   double speed_lo = 0.0, speed_hi = 0.0;    // relative speed, uniform in [lo, hi] (sigma/tau)
   double impact_lo = 0.0, impact_hi = 1.0;  // impact parameter b / (2 sigma), uniform in [lo, hi)
   std::uint64_t seed = 1;
+
+  bool operator==(const PairsSpec&) const = default;
 };
 
 struct Case {
@@ -203,6 +227,8 @@ struct Case {
   // The case as run, in reduced units and with every default filled in, the variant applied and only its
   // targets (each with its `units`): a valid case file of its own.
   std::string resolved_toml() const;
+
+  bool operator==(const Case&) const = default;
 };
 
 struct CaseOptions {

@@ -27,13 +27,6 @@ double ParamTable::get(const std::string& key, double fallback, Accept accept) c
   return checked(key, it == values_.end() ? fallback : it->second, accept);
 }
 
-double ParamTable::require(const std::string& key, Accept accept) const {
-  asked_.insert(key);
-  const auto it = values_.find(key);
-  if (it == values_.end()) throw InputError(fmt::format("{}.{}: missing, expected a number", where_, key));
-  return checked(key, it->second, accept);
-}
-
 void ParamTable::reject_unknown() const {
   std::vector<std::string_view> known(asked_.begin(), asked_.end());
   for (const auto& [key, value] : values_) {

@@ -17,16 +17,17 @@ class ParamTable {
   explicit ParamTable(std::string where = "parameters") : where_(std::move(where)) {}
 
   void set(const std::string& key, double value) { values_[key] = value; }
-  bool has(const std::string& key) const { return values_.contains(key); }
 
   // The value of `key`, or `fallback` when absent; throws InputError when it breaks `accept`.
   double get(const std::string& key, double fallback, Accept accept) const;
-  double require(const std::string& key, Accept accept) const;
 
   // Throws InputError for a key that no get/require asked for, suggesting the closest known key.
   void reject_unknown() const;
 
   const std::map<std::string, double>& values() const { return values_; }
+
+  // Equal values: where they were read and which were asked for are not part of the table's content.
+  bool operator==(const ParamTable& other) const { return values_ == other.values_; }
   const std::string& where() const { return where_; }
 
  private:

@@ -25,6 +25,8 @@ std::string_view to_string(Expectation);
 struct TargetKey {
   std::variant<double, std::string, std::vector<double>> value;
   int line = 0;  // 1-based line in the case file; 0 when not known
+
+  bool operator==(const TargetKey&) const = default;
 };
 
 struct TargetSpec {
@@ -51,6 +53,8 @@ struct TargetSpec {
   double expected_value() const { return expected_lo; }  // for a value (not a range)
   // "target 3 (sigma_exponent)": how messages and tables name it (1-based, as a person counts).
   std::string label() const;
+
+  bool operator==(const TargetSpec&) const = default;
 };
 
 }  // namespace gb::core

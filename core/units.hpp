@@ -28,8 +28,7 @@ struct Units {
   double time(double value) const { return system == System::reduced ? value : value / tau_s(); }
   double angular_velocity(double value) const { return system == System::reduced ? value : value * tau_s(); }
 
-  std::string_view length_unit() const { return system == System::reduced ? "sigma" : "cm"; }
-  std::string_view velocity_unit() const { return system == System::reduced ? "sigma/tau" : "cm/s"; }
+  bool operator==(const Units&) const = default;
 };
 
 // Parses a velocity flag: a plain number is reduced, a number followed by "cm/s" is converted with `units`'

@@ -560,15 +560,16 @@ DetectResult detect_initial_conditions(FrameSource& source, const DetectOptions&
   const std::string where = source.path().string();
   const FrameInfo timing = apply_camera_flags(source.info(), o.px_per_cm, o.fps, where);
   const double p = *timing.px_per_cm;
-  if (o.frames < 1) throw InputError("detect: --frames must be at least 1");
-  if (!(o.max_overlap_sigma >= 0.0)) throw InputError("detect: --max-overlap must be >= 0");
+  if (o.frames < 1) throw InputError(fmt::format("detect: frames = {}: must be at least 1", o.frames));
+  if (!(o.max_overlap_sigma >= 0.0))
+    throw InputError(fmt::format("detect: max_overlap = {}: must be >= 0 (sigma)", o.max_overlap_sigma));
   const std::size_t ref = o.frame.value_or(0);
   std::vector<std::size_t> others;  // by distance from the reference frame
   if (o.frame) {
     if (ref >= source.size())
-      throw InputError(fmt::format("{}: --frame {}: the film has {} frames", where, ref, source.size()));
+      throw InputError(fmt::format("{}: frame = {}: the film has {} frames", where, ref, source.size()));
     if (ref < o.frames) {
-      throw InputError(fmt::format("{}: --frame {} with --frames {}: the velocities need frames {} before it",
+      throw InputError(fmt::format("{}: frame = {} with frames = {}: the velocities need {} frames before it",
                                    where, ref, o.frames, o.frames));
     }
     for (std::size_t k = 1; k <= o.frames; ++k)
@@ -576,7 +577,7 @@ DetectResult detect_initial_conditions(FrameSource& source, const DetectOptions&
   } else {
     if (source.size() < o.frames + 1) {
       throw InputError(
-          fmt::format("{}: {} frames; --frames {} needs {}", where, source.size(), o.frames, o.frames + 1));
+          fmt::format("{}: {} frames; frames = {} needs {}", where, source.size(), o.frames, o.frames + 1));
     }
     for (std::size_t k = 1; k <= o.frames; ++k)
       others.push_back(k);

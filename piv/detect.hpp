@@ -45,6 +45,7 @@
 #include <vector>
 
 #include "core/initial_conditions.hpp"
+#include "core/units.hpp"
 
 namespace cv {
 class Mat;
@@ -86,7 +87,8 @@ struct DetectOptions {
   std::optional<int> threshold;
   std::optional<double> radius_px;  // default: the frames' disk_diameter_px / 2, else measured
   double max_overlap_sigma = 0.05;  // pairs overlapping more than this are listed (DetectResult::overlaps)
-  double sigma_cm = 0.8, sound_speed_cm_s = 3.0e5;  // the reduced units of the CSV and the report
+  double sigma_cm = core::Units::paper_sigma_cm;  // the reduced units of the CSV and the report
+  double sound_speed_cm_s = core::Units::paper_sound_speed_cm_s;
 };
 
 struct Overlap {
@@ -108,7 +110,8 @@ struct DetectResult {
   std::vector<Overlap> overlaps;                // pairs overlapping by more than max_overlap_sigma
   double largest_overlap_cm = 0.0;              // over all pairs (negative: the closest pair's gap)
   double noise_grey = 0.0, edge_width_px = 0.0, px_per_cm = 0.0, fps = 0.0;
-  double sigma_cm = 0.8, sound_speed_cm_s = 3.0e5, max_overlap_sigma = 0.05;
+  double sigma_cm = core::Units::paper_sigma_cm, sound_speed_cm_s = core::Units::paper_sound_speed_cm_s;
+  double max_overlap_sigma = 0.05;
 };
 
 DetectResult detect_initial_conditions(const std::filesystem::path& frames, const DetectOptions& options);

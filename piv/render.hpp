@@ -5,19 +5,20 @@
 // Anti-aliasing: a pixel's coverage is clamp(r_px + 1/2 - d, 0, 1), d the distance from the pixel centre to
 // the disk centre in px; smooth in the disk position, so sub-pixel motion changes the image continuously.
 // Imperfections (all off by default; Imperfections{} renders perfect frames):
-//   texture            amplitude a of K dark/bright spots fixed to each disk (Gaussian, width 0.25 r, at
-//   random
-//                      disk-local positions); they move and turn with the disk: I = B (1 + a sum_k s_k g_k)
+//   texture            amplitude a of K = texture_spots dark/bright spots fixed to each disk (Gaussian,
+//                      width 0.25 r, at random disk-local positions); they move and turn with the disk:
+//                        I = B (1 + a sum_k s_k g_k)
 //   noise_sigma        Gaussian sensor noise, grey levels (0..255), new every frame
 //   brightness_spread  disk brightness B uniform in [1 - s, 1] (x 255), fixed per disk
-//   opacity_min        disk opacity uniform in [opacity_min, 1], fixed per disk (clear dry ice shows the
-//   plate) background         plate grey level; background_gradient adds a linear ramp of that many grey
-//   levels from
-//                      the left to the right edge; vignette v darkens everything by 1 - v rho^2 (rho =
-//                      distance from the image centre / half diagonal)
+//   opacity_min        disk opacity a uniform in [opacity_min, 1], fixed per disk (clear dry ice shows the
+//                      plate): a pixel shows P (1 - a c) + I a c, c its coverage, P the plate's level
+//   background         plate grey level
+//   background_gradient  adds a linear ramp of that many grey levels from the left to the right edge
+//   vignette           v darkens everything by 1 - v rho^2 (rho = distance from the image centre / half
+//                      diagonal)
 //   exposure_s         motion blur: the frame averages blur_samples instants over [t - e/2, t + e/2], moving
-//   each
-//                      disk with its velocity and angular velocity (the paper quotes "500 ms"; read 500 us)
+//                      each disk with its velocity and angular velocity (the paper quotes "500 ms"; read
+//                      500 us)
 // Per-disk properties come from a generator seeded with (seed, disk id), noise from (seed, frame index).
 #pragma once
 

@@ -12,13 +12,11 @@
 namespace gb::sim {
 
 BenchScene parse_bench_scene(std::string_view name) {
-  if (name == "approach") return BenchScene::approach;
-  if (name == "jammed") return BenchScene::jammed;
-  throw InputError(fmt::format("--scene {}: unknown scene; valid: approach, jammed", name));
+  return core::parse_keyword(bench_scenes, name, "scene");
 }
 
 std::string_view bench_scene_name(BenchScene s) {
-  return s == BenchScene::approach ? "approach" : "jammed";
+  return core::keyword_name(bench_scenes, s);
 }
 
 namespace {
@@ -86,17 +84,12 @@ core::InitialConditions jammed_disks(std::size_t n, std::uint64_t seed, core::Bo
 }  // namespace
 
 BenchSetup make_bench_scene(BenchScene scene, std::size_t n, std::uint64_t seed) {
-  if (n < 2) throw InputError(fmt::format("--n {}: the bench needs at least 2 disks", n));
+  if (n < 2) throw InputError(fmt::format("bench scene: n = {}: the bench needs at least 2 disks", n));
   BenchSetup b;
   core::BoxSpec box;
   b.ic = scene == BenchScene::approach ? approach_disks(n, box) : jammed_disks(n, seed, box);
   b.box = Box{box.width, box.height, true};
-  core::ModelSpec model;
-  model.params = core::ParamTable("model");
-  model.params.set("A", 10.0);
-  model.params.set("beta", 1.0);
-  model.params.set("mu", 0.5);
-  b.law = contact::make_law(model);
+  b.law = contact::make_law(core::ModelSpec{});  // the default law with its own defaults: the paper's model
   b.dt = auto_time_step(b.law, State::from_initial(b.ic), core::default_steps_per_contact,
                         core::default_friction_dt_fraction);
   return b;

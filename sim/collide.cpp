@@ -36,10 +36,10 @@ double energy(const State& s) {
 
 CollisionResult collide(const CollisionSetup& setup) {
   if (!(setup.v > 0.0) || !std::isfinite(setup.v)) {
-    throw InputError(fmt::format("collide: --v = {}: the relative speed must be > 0", setup.v));
+    throw InputError(fmt::format("collide: v = {}: the relative speed must be > 0", setup.v));
   }
   if (!(setup.b >= 0.0 && setup.b < 2.0)) {
-    throw InputError(fmt::format("collide: --b = {}: the impact parameter must be in [0, 2) sigma", setup.b));
+    throw InputError(fmt::format("collide: b = {}: the impact parameter must be in [0, 2) sigma", setup.b));
   }
   core::InitialConditions ic;
   ic.push_back(0, 0.0, 0.0, 0.5 * setup.v, 0.0, 0.0, 1.0);
@@ -60,7 +60,7 @@ CollisionResult collide(const CollisionSetup& setup) {
   CollisionResult out;
   out.dt = dt;
   const double t_hint = contact::visit_law(setup.law, [&]<class Law>(const typename Law::Params& p) {
-    return Law::contact_time(p, 0.5, setup.v);
+    return Law::contact_time(p, 0.5, 0.5, setup.v);
   });
   const auto max_steps = static_cast<std::int64_t>(1000.0 * (t_hint + start_gap / setup.v) / dt) + 100000;
   double prev = overlap(sim.state());

@@ -205,6 +205,61 @@ double contact_shift(const std::vector<Point>& left, const std::vector<Point>& r
   return s;
 }
 
+// The area fraction of unit disks centred at `pts`, measured on the convex hull of the centres:
+//   phi = (2 N - h - 2) (pi/2) sigma^2 / A_hull
+// with N centres, h of them on the hull's boundary (vertices and centres on its edges). Any triangulation of
+// the centres (all of them vertices) has 2 N - h - 2 triangles, and each holds the sectors of its three
+// disks, whose angles add up to pi: pi/2 sigma^2 per triangle, as long as no disk reaches across the edge
+// opposite its centre (neighbours at least sqrt(3) sigma from the hull's edges: lattices, touching or not).
+// For a triangular lattice of spacing d this is the lattice's own fraction 2 pi sigma^2 / (sqrt(3) d^2),
+// whatever the hull's shape; the hull stays inside the cluster, so the ragged rim does not enter.
+double hull_area_fraction(std::vector<Point> pts) {
+  const std::size_t n = pts.size();
+  if (n < 3) return 0.0;
+  std::sort(pts.begin(), pts.end(),
+            [](const Point& a, const Point& b) { return a.x != b.x ? a.x < b.x : a.y < b.y; });
+  const auto cross = [](const Point& o, const Point& a, const Point& b) {
+    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+  };
+  std::vector<Point> hull(2 * n);  // Andrew's monotone chain, counter-clockwise, collinear points dropped
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0.0)
+      --k;
+    hull[k++] = pts[i];
+  }
+  for (std::size_t i = n - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0.0)
+      --k;
+    hull[k++] = pts[i];
+  }
+  hull.resize(k - 1);
+  const std::size_t m = hull.size();
+  if (m < 3) return 0.0;
+  double area2 = 0.0;  // twice the hull's area (shoelace)
+  for (std::size_t i = 0; i < m; ++i) {
+    const Point& a = hull[i];
+    const Point& b = hull[(i + 1) % m];
+    area2 += a.x * b.y - b.x * a.y;
+  }
+  // Centres on the boundary: within 1e-9 sigma of an edge (lattice rows along an edge are collinear up to
+  // round-off).
+  std::size_t h = 0;
+  for (const auto& p : pts) {
+    for (std::size_t i = 0; i < m; ++i) {
+      const Point& a = hull[i];
+      const Point& b = hull[(i + 1) % m];
+      const double len = std::hypot(b.x - a.x, b.y - a.y);
+      const double t = ((p.x - a.x) * (b.x - a.x) + (p.y - a.y) * (b.y - a.y)) / (len * len);
+      if (t >= -1e-12 && t <= 1.0 + 1e-12 && std::abs(cross(a, b, p)) / len < 1e-9) {
+        ++h;
+        break;
+      }
+    }
+  }
+  return (2.0 * static_cast<double>(n) - static_cast<double>(h) - 2.0) * 0.5 * M_PI / (0.5 * area2);
+}
+
 }  // namespace
 
 core::InitialConditions generate_clusters(const core::ClusterSpec& c, const core::BoxSpec& box,
@@ -245,7 +300,7 @@ core::InitialConditions generate_clusters(const core::ClusterSpec& c, const core
     ic.push_back(id++, p.x + ox, p.y + oy, -c.v0, 0.0, 0.0, 1.0);
   if (report != nullptr) {
     report->n = ic.size();
-    report->phi0 = static_cast<double>(left.size()) * M_PI / shape.area();
+    report->phi0 = hull_area_fraction(left);
     report->smallest_gap = smallest_gap(ic);
     report->cluster_width = lxmax - lxmin;
     report->cluster_height = ymax - ymin;

@@ -5,13 +5,11 @@
 // are placed so that the smallest surface-to-surface distance between a disk of one and a disk of the other
 // is `gap`, and the pair is centred in the box. A cluster's size comes from n (the area n pi sigma^2 / phi0
 // gives the shape's dimensions) or from its semi-axes. Packings:
-//   hex_expanded       triangular lattice of spacing 2 sigma sqrt(phi_hex/phi0), phi_hex = pi/sqrt(12): no
-//   two
-//                      disks touch; `jitter` displaces each site by up to jitter * (spacing - 2 sigma)/2 in a
-//                      random direction, so every gap stays open.
-//   random_sequential  uniform random positions, each rejected if it overlaps a placed disk (jams near
-//   0.547). hex_vacancies      close-packed lattice (touching, spacing 2 sigma) with random sites left empty
-//   so that
+//   hex_expanded       triangular lattice of spacing 2 sigma sqrt(phi_hex/phi0), phi_hex = pi/sqrt(12):
+//                      no two disks touch; `jitter` displaces each site by up to jitter * (spacing - 2 sigma)/2
+//                      in a random direction, so every gap stays open.
+//   random_sequential  uniform random positions, each rejected if it overlaps a placed disk (jams near 0.547).
+//   hex_vacancies      close-packed lattice (touching, spacing 2 sigma) with random sites left empty so that
 //                      the area fraction is phi0: rows of touching disks carry a sound-speed wave.
 // half_disk: the flat side faces away from the other cluster (the experiment's clusters rest against the
 // rim).
@@ -24,7 +22,10 @@ namespace gb::sim {
 
 struct SceneReport {
   std::size_t n = 0;
-  double phi0 = 0.0;            // realised area fraction of one cluster: n pi sigma^2 / its shape's area
+  // Realised area fraction of one cluster, measured from the placed centres on their convex hull (the disks'
+  // area inside the hull over the hull's area; scene.cpp): the lattice's or the vacancies' fraction, not the
+  // requested phi0 echoed back.
+  double phi0 = 0.0;
   double smallest_gap = 0.0;    // min over pairs of |r_ij| - R_i - R_j (negative: overlap), sigma
   double cluster_width = 0.0;   // extent of one cluster along x, sigma
   double cluster_height = 0.0;  // extent along y

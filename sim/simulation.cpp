@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 
 #include <omp.h>
 
@@ -115,6 +116,10 @@ void Simulation::advance(std::int64_t steps) {
   if (steps <= 0) return;
   GB_ASSERT(bounds_.back() == state_.size(), "state size changed to {} (was {})", state_.size(),
             bounds_.back());
+  // A rebuild that throws (a non-finite position, NeighborList::bin) must not leave the parallel region as an
+  // exception: it is caught, every thread stops after the same step, and it is rethrown here with the step.
+  std::exception_ptr failure;
+  std::int64_t done = steps;
   contact::visit_law(law_, [&]<class Law>(const typename Law::Params& p) {
     const int n_threads = threads_;
 #pragma omp parallel num_threads(n_threads) if (n_threads > 1)
@@ -137,7 +142,20 @@ void Simulation::advance(std::int64_t steps) {
           any = any || moved_[64 * static_cast<std::size_t>(u)] != 0;
         if (any) {
 #pragma omp single
-          rebuild();
+          {
+            try {
+              rebuild();
+            } catch (const NumericalError& e) {
+              done = k;
+              failure = std::make_exception_ptr(
+                  NumericalError(fmt::format("step {} (t = {:.6g} tau): {}", step_ + k + 1,
+                                             static_cast<double>(step_ + k + 1) * dt_, e.what())));
+            } catch (...) {
+              done = k;
+              failure = std::current_exception();
+            }
+          }  // the single's barrier: every thread sees `failure`
+          if (failure) break;
         }
         if (foreign != nullptr) foreign->clear();
         contact::accumulate_forces<Law>(p, state_, list_, lo, hi, foreign, true);
@@ -148,18 +166,20 @@ void Simulation::advance(std::int64_t steps) {
             contact::apply_foreign(state_, f, lo, hi);
         }
       }
-      final_kick(state_, dt_, lo, hi);
+      if (!failure) final_kick(state_, dt_, lo, hi);
     }
   });
-  step_ += steps;
+  step_ += done;
+  if (failure) std::rethrow_exception(failure);
 }
 
 double auto_time_step(const contact::AnyLawParams& law, const State& s, double steps_per_contact,
                       double friction_fraction, const Field& field) {
-  double v_max = 0.0, m_min = std::numeric_limits<double>::infinity();
+  double v_max = 0.0, m_min = std::numeric_limits<double>::infinity(), r_min = m_min;
   for (std::size_t i = 0; i < s.size(); ++i) {
     v_max = std::max(v_max, std::hypot(s.vx[i], s.vy[i]));
     m_min = std::min(m_min, s.mass[i]);
+    r_min = std::min(r_min, s.radius[i]);
   }
   if (field.on) v_max = std::sqrt(v_max * v_max + 2.0 * field.largest_drop());
   if (!(v_max > 0.0)) {
@@ -168,7 +188,8 @@ double auto_time_step(const contact::AnyLawParams& law, const State& s, double s
         "the contact time; give dt");
   }
   return contact::visit_law(law, [&]<class Law>(const typename Law::Params& p) {
-    const double t_c = Law::contact_time(p, 0.5 * m_min, 2.0 * v_max);
+    // The shortest contact: two of the smallest, lightest disks (m_eff = m/2, R* = R/2).
+    const double t_c = Law::contact_time(p, 0.5 * m_min, 0.5 * r_min, 2.0 * v_max);
     // Tangential mass of two equal disks of mass m: 1/m_t = 2/m + 2 R^2/I = 6/m.
     const double dt_friction = friction_fraction * Law::max_stable_dt(p, m_min / 6.0);
     return std::min(t_c / steps_per_contact, dt_friction);

@@ -49,7 +49,6 @@ class Simulation {
   void advance(std::int64_t steps);
 
   const State& state() const { return state_; }
-  State& mutable_state() { return state_; }
   const Box& box() const { return box_; }
   const NeighborList& neighbors() const { return list_; }
   const contact::AnyLawParams& law() const { return law_; }
@@ -101,8 +100,8 @@ class Simulation {
   std::vector<unsigned char> moved_;  // per thread, padded to a cache line
 };
 
-// dt = t_c / steps_per_contact with t_c the elastic Hertz contact time at the largest possible approach speed
-// (twice the fastest disk's speed v_max), capped at friction_fraction times the friction branch's stability
+// dt = t_c / steps_per_contact with t_c the elastic Hertz contact time of two of the smallest disks at the
+// largest possible approach speed (twice the fastest disk's speed v_max), capped at friction_fraction times the friction branch's stability
 // bound for the lightest pair. With a field on, v_max is the field's bound on the speed a disk can reach,
 // v_max^2 = max_i v_i^2 + 2 field.largest_drop() (energy conservation for one disk falling through the
 // largest potential drop in the box; collisions may share energy unevenly, but t_c ~ v^{-1/5} makes dt

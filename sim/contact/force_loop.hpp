@@ -2,12 +2,16 @@
 // The pair-force loop, a template over the contact law (STYLE G1): instantiated once per law, no virtual
 // call.
 //
-// Geometry of a pair (i, j): n = (r_i - r_j)/r, t = z x n = (-n_y, n_x), overlap xi = R_i + R_j - r.
-// The contact point sits at lever arms a_i = r R_i/(R_i + R_j) from i and a_j = r R_j/(R_i + R_j) from j, so
-// that a_i + a_j = r: the tangential force then exerts no net torque on the pair, and angular momentum is
-// conserved exactly (to round-off). Relative contact velocity: v_t = (v_i - v_j).t - (omega_i a_i + omega_j
-// a_j); d(xi)/dt = -(v_i - v_j).n. Force on i: F = f_n n + f_t t (on j: -F); torques tau_i = -a_i f_t, tau_j
-// = -a_j f_t. The law sees the predicted velocities pvx, pvy, pomega (see integrate/velocity_verlet.hpp).
+// Geometry of a pair (i, j):
+//   normal, tangent     n = (r_i - r_j)/r,  t = z x n = (-n_y, n_x)
+//   overlap             xi = R_i + R_j - r,  d(xi)/dt = -(v_i - v_j).n
+//   effective radius    R* = R_i R_j / (R_i + R_j)                       (the law's Hertz stiffness)
+//   lever arms          a_i = r R_i/(R_i + R_j),  a_j = r R_j/(R_i + R_j)
+//   contact velocity    v_t = (v_i - v_j).t - (omega_i a_i + omega_j a_j)
+//   force on i          F = f_n n + f_t t  (on j: -F)
+//   torques             tau_i = -a_i f_t,  tau_j = -a_j f_t
+// a_i + a_j = r: the tangential force then exerts no net torque on the pair, and angular momentum is conserved
+// exactly (to round-off). The law sees the predicted velocities pvx, pvy, pomega (integrate/velocity_verlet.hpp).
 #pragma once
 
 #include <algorithm>
@@ -74,7 +78,8 @@ inline void compute_batch(const typename Law::Params& params, std::size_t m, Pai
     const double nx = dx[c] * inv_r, ny = dy[c] * inv_r;
     const double a_i = r * ri[c] / rsum[c], a_j = r - a_i;
     const double dvx = bdvx[c], dvy = bdvy[c];
-    const Geometry g{rsum[c] - r, -(dvx * nx + dvy * ny), -dvx * ny + dvy * nx - (wi[c] * a_i + wj[c] * a_j)};
+    const Geometry g{rsum[c] - r, -(dvx * nx + dvy * ny), -dvx * ny + dvy * nx - (wi[c] * a_i + wj[c] * a_j),
+                     ri[c] * (rsum[c] - ri[c]) / rsum[c]};
     const Force f = Law::evaluate(p, g);
     ofx[c] = f.f_n * nx - f.f_t * ny;
     ofy[c] = f.f_n * ny + f.f_t * nx;

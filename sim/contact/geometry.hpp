@@ -8,6 +8,7 @@ struct Geometry {
   double delta;      // overlap xi = r_i + r_j - |r_ij| > 0, sigma
   double delta_dot;  // d(xi)/dt, sigma/tau (> 0 while the disks approach)
   double v_t;        // tangential relative velocity at the contact point, rotation included, sigma/tau
+  double r_eff;      // effective radius R* = R_i R_j / (R_i + R_j), sigma (1/2 for two unit disks)
 };
 
 struct Force {

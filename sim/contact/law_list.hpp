@@ -3,10 +3,12 @@
 // test and a case. Everything else (the case keyword, the list of valid names) is derived from AnyLaw.
 #pragma once
 
+#include <span>
 #include <string>
 #include <variant>
 
 #include "core/case.hpp"
+#include "sim/contact/law_parameter.hpp"
 #include "sim/contact/laws/hertz_viscoelastic.hpp"
 
 namespace gb::sim::contact {
@@ -24,6 +26,10 @@ using AnyLawParams = Laws::Variant;
 AnyLawParams make_law(const core::ModelSpec& model);
 
 std::string_view law_name(const AnyLawParams& law);
+
+// The parameter table of the law named `law` (its [model] keys, defaults, ranges, units); throws InputError
+// naming the valid laws for an unknown name. The command line builds its options from it.
+std::span<const LawParameter> law_parameters(std::string_view law);
 
 // Calls f.template operator()<Law>(params) with the concrete law type.
 template <class F>

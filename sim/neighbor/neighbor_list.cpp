@@ -56,6 +56,15 @@ void NeighborList::bin(const State& s) {
     cell_start_.assign(1, 0);
     return;
   }
+  // Before any arithmetic on the positions: a NaN or infinite coordinate cast to a cell index is undefined
+  // behaviour, and would make the grid's bounding box meaningless.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+      throw NumericalError(fmt::format("disk {} (id {}) is at ({}, {}): a position that is not finite", i,
+                                       i < s.id.size() ? s.id[i] : static_cast<std::int64_t>(i), s.x[i],
+                                       s.y[i]));
+    }
+  }
   const auto [xmin_it, xmax_it] = std::minmax_element(s.x.begin(), s.x.end());
   const auto [ymin_it, ymax_it] = std::minmax_element(s.y.begin(), s.y.end());
   const double r_max = *std::max_element(s.radius.begin(), s.radius.end());

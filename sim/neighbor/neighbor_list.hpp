@@ -16,7 +16,9 @@ class NeighborList {
  public:
   explicit NeighborList(double skin = 0.3) : skin_(skin) {}
 
-  void bin(const State& s);              // the cell list only, O(N): cell_order() is then valid
+  // The cell list only, O(N): cell_order() is then valid. Throws NumericalError naming the disk when a
+  // position is not finite (checked before any position is binned).
+  void bin(const State& s);
   void build(const State& s);            // bin(), then the pairs, O(N)
   void build_all_pairs(const State& s);  // brute force, O(N^2), for tests
 

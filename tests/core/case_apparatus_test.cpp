@@ -8,6 +8,7 @@
 
 #include "core/case.hpp"
 #include "core/error.hpp"
+#include "tests/core/round_trip.hpp"
 
 namespace gb::core {
 namespace {
@@ -98,26 +99,9 @@ TEST(CaseApparatus, ParsesTheFieldAndTheReleaseInReducedUnits) {
 TEST(CaseApparatus, ResolvedTomlIsAnEquivalentCase) {
   const Case a = parse_case(apparatus, "cases/a/case.toml");
   const Case b = parse_case(a.resolved_toml(), "resolved.toml");
-  EXPECT_EQ(b.field.enabled, a.field.enabled);
-  EXPECT_EQ(b.field.g, a.field.g);
-  EXPECT_EQ(b.field.ramps.enabled, a.field.ramps.enabled);
-  EXPECT_EQ(b.field.ramps.plate_width, a.field.ramps.plate_width);
-  EXPECT_EQ(b.field.ramps.plate_height, a.field.ramps.plate_height);
-  EXPECT_EQ(b.field.ramps.angle_deg, a.field.ramps.angle_deg);
-  EXPECT_EQ(b.field.tilt_x, a.field.tilt_x);
-  EXPECT_EQ(b.field.tilt_y, a.field.tilt_y);
+  test::expect_equivalent(a, b);
   EXPECT_EQ(b.initial.source, InitialSource::release);
-  ASSERT_EQ(b.initial.release.size(), a.initial.release.size());
-  for (std::size_t k = 0; k < a.initial.release.size(); ++k) {
-    const auto &x = a.initial.release[k], &y = b.initial.release[k];
-    EXPECT_EQ(y.n, x.n);
-    EXPECT_EQ(y.side, x.side);
-    EXPECT_EQ(y.up_slope, x.up_slope);
-    EXPECT_EQ(y.offset, x.offset);
-    EXPECT_EQ(y.seed, x.seed);
-    EXPECT_EQ(y.gap, x.gap);
-    EXPECT_EQ(y.radius_spread, x.radius_spread);
-  }
+  ASSERT_EQ(b.initial.release.size(), 2u);
   // and once more: the echo of the echo is the same text
   EXPECT_EQ(b.resolved_toml(), a.resolved_toml());
 }
@@ -162,7 +146,8 @@ TEST(CaseApparatus, BadInputNamesFileLineKeyAndExpectation) {
        "initial.source = \"relase\": expected 'clusters', 'csv', 'release' or 'film'"},
   };
   for (const auto& [text, message] : bad) {
-    EXPECT_THAT([&] { parse_case(text, "cases/a/case.toml"); }, ThrowsMessage<InputError>(HasSubstr(message)))
+    EXPECT_THAT([&] { parse_case(text, "cases/a/case.toml"); },
+                ThrowsMessage<InputError>(testing::AllOf(HasSubstr("cases/a/case.toml"), HasSubstr(message))))
         << message;
   }
   // A [pairs] case has no apparatus either.

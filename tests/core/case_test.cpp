@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
+#include "tests/core/round_trip.hpp"
 
 #include <filesystem>
 
@@ -65,13 +66,26 @@ TEST(Case, ConvertsPhysicalUnitsToReduced) {
 }
 
 TEST(Case, ResolvedTomlIsAnEquivalentCase) {
-  const Case a = parse(with("name = \"t\"", "[units]\nsystem = \"physical\""));
-  const Case b = parse_case(a.resolved_toml(), "resolved.toml");
-  EXPECT_DOUBLE_EQ(b.box.width, a.box.width);
-  EXPECT_DOUBLE_EQ(b.initial.clusters.v0, a.initial.clusters.v0);
-  EXPECT_DOUBLE_EQ(b.run.t_end, a.run.t_end);
-  EXPECT_EQ(b.initial.clusters.n, a.initial.clusters.n);
-  EXPECT_EQ(b.model.params.values(), a.model.params.values());
+  // Physical units and a non-default value for every kind of key, so that a field the echo drops or
+  // misconverts shows as a difference of the whole struct.
+  const Case a = parse(
+      with("name = \"t\"",
+           "name = \"t\"\ndescription = \"a round trip\"\n[units]\nsystem = \"physical\"\nsigma_cm = 0.7\n"
+           "sound_speed_cm_s = 2e5") +
+      "dt = 0.001\nthreads = 2\nobserve_interval = 0.5\nframe_interval = 2.0\nsteps_per_contact = 150.0\n"
+      "friction_dt_fraction = 0.25\n");
+  const Case a2 =
+      parse_case(a.resolved_toml(), "resolved.toml",
+                 {"full",
+                  false,
+                  {"initial.clusters.packing=\"hex_vacancies\"", "initial.clusters.seed=7", "model.mu=0.25"},
+                  {}});
+  for (const Case* c : {&a, &a2}) {
+    const Case b = parse_case(c->resolved_toml(), "resolved.toml");
+    test::expect_equivalent(*c, b);
+  }
+  EXPECT_EQ(a2.initial.clusters.packing, Packing::hex_vacancies);
+  EXPECT_EQ(a2.model.params.values().at("mu"), 0.25);
 }
 
 TEST(Case, BadInputNamesFileLineKeyAndExpectation) {
@@ -99,7 +113,9 @@ TEST(Case, BadInputNamesFileLineKeyAndExpectation) {
        "initial.file: missing, expected the initial-conditions CSV"},
   };
   for (const auto& [text, message] : bad) {
-    EXPECT_THAT([&] { parse(text); }, ThrowsMessage<InputError>(HasSubstr(message))) << message;
+    EXPECT_THAT([&] { parse(text); },
+                ThrowsMessage<InputError>(testing::AllOf(HasSubstr("cases/t/case.toml"), HasSubstr(message))))
+        << message;
   }
 }
 
@@ -247,6 +263,9 @@ TEST(CaseTargets, ResolvedTomlKeepsTheVariantsTargetsWithTheirUnits) {
   EXPECT_EQ(back.units.system, Units::System::reduced);
   EXPECT_DOUBLE_EQ(back.run.t_end, ci.run.t_end);
   EXPECT_TRUE(back.film.enabled);
+  test::expect_equivalent(ci, back);
+  const Case full = parse_case(with_targets, "cases/t/case.toml");
+  test::expect_equivalent(full, parse_case(full.resolved_toml(), "run/t/case.toml"));
 }
 
 TEST(CaseTargets, BadTargetsNameTheFileTheTargetAndTheKey) {
@@ -267,7 +286,8 @@ TEST(CaseTargets, BadTargetsNameTheFileTheTargetAndTheKey) {
        "target[1].window = a table: expected a number, a string or an array of numbers"},
   };
   for (const auto& [text, message] : bad) {
-    EXPECT_THAT([&] { parse_case(text, "cases/t/case.toml"); }, ThrowsMessage<InputError>(HasSubstr(message)))
+    EXPECT_THAT([&] { parse_case(text, "cases/t/case.toml"); },
+                ThrowsMessage<InputError>(testing::AllOf(HasSubstr("cases/t/case.toml"), HasSubstr(message))))
         << message;
   }
   // A PIV target in a case that is not filmed.

@@ -68,7 +68,8 @@ TEST(InitialCsv, BadInputNamesFileAndLine) {
   int k = 0;
   for (const auto& [text, message] : bad) {
     const auto p = temp_file("bad" + std::to_string(k++) + ".csv", text);
-    EXPECT_THAT([&] { read_initial_csv(p, Units{}); }, ThrowsMessage<InputError>(HasSubstr(message)))
+    EXPECT_THAT([&] { read_initial_csv(p, Units{}); },
+                ThrowsMessage<InputError>(testing::AllOf(HasSubstr(p.string()), HasSubstr(message))))
         << message;
     std::filesystem::remove(p);
   }

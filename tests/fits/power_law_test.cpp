@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <numeric>
 
@@ -288,8 +289,14 @@ TEST(OffsetPowerLaw, NoisyRecoversGammaAndT0WithinTheirErrors) {
   PowerLawOptions o = explicit_window(s);
   o.bootstrap.resamples = 200;
   const PowerLawFit f = fit_offset_power_law(s, std::nullopt, o);
+  std::printf("gamma %.4f +- %.4f, t0 %.4f +- %.4f\n", f.exponent.value, f.exponent.total, f.t0.value,
+              f.t0.total);
   EXPECT_NEAR(f.exponent.value, 1.8, 4 * f.exponent.total);
   EXPECT_NEAR(f.t0.value, t0, 4 * f.t0.total);
+  // and absolute bounds, so that an inflated error bar cannot pass the two above: about four times the honest
+  // errors (measured 0.0014 and 0.0009; deviations 0.0006 and 0.0002)
+  EXPECT_NEAR(f.exponent.value, 1.8, 0.006);
+  EXPECT_NEAR(f.t0.value, t0, 0.004);
   EXPECT_LT(f.exponent.total, 0.05);
   EXPECT_LT(f.t0.total, 0.05);
   EXPECT_GT(f.t0.stat, 0.0);

@@ -135,10 +135,11 @@ void check_collision(const std::string& name, const Limits& lim) {
   fs::remove_all(dir);
 }
 
-// The experiment's geometry: every pair after the impact within 10 % of E_disp (measured 0.916-1.047);
+// The experiment's geometry: the two pairs of the free approach within 5 % of E_disp and <E_T>, and every pair
+// after the impact within 10 % of E_disp (measured 0.916-1.047, with the clusters 1 cm apart);
 // against <E_T> 0.88-1.01 (the within-pair velocity variance of the jamming front, up to -8 %).
 TEST(PivValidation, EnergyOnTheExperimentGeometry) {
-  check_collision("default_geometry", {"1200x1200", 0, 29, 0, 0.90, 1.10, 0.85, 1.10});
+  check_collision("default_geometry", {"1200x1200", 2, 29, 0, 0.90, 1.10, 0.85, 1.10});
 }
 
 // Small clusters: 10 % of E_disp except at most one pair, never outside [0.85, 1.10]; against <E_T> down to

@@ -101,14 +101,14 @@ TEST_F(DetectCli, TheStateJustBeforeImpactWithItsReport) {
   EXPECT_GT(j["centre_uncertainty_rms"]["sigma"].get<double>(), 0.0);
   EXPECT_LT(j["centre_uncertainty_rms"]["sigma"].get<double>(), 0.01);
 
-  // bad inputs: exit 2 naming the flag or the frames
+  // bad inputs: exit 2 naming the flag (CLI11's parse), the option (the library's checks) and the frames
   res = granbench(quoted("detect", frames.string(), "--out", csv.string(), "--frame", "five"));
   EXPECT_EQ(res.status, 2) << res.output;
   EXPECT_THAT(res.output, HasSubstr("--frame 'five'"));
   res = granbench(quoted("detect", frames.string(), "--out", csv.string(), "--frame", "2", "--frames", "4"));
   EXPECT_EQ(res.status, 2) << res.output;
   EXPECT_THAT(res.output, HasSubstr(frames.string()));
-  EXPECT_THAT(res.output, HasSubstr("--frame 2"));
+  EXPECT_THAT(res.output, HasSubstr("frame = 2 with frames = 4"));
   res = granbench(quoted("detect", frames.string(), "--out", csv.string(), "--frame", "40"));
   EXPECT_EQ(res.status, 2) << res.output;
   EXPECT_THAT(res.output, HasSubstr("9 frames"));

@@ -232,11 +232,26 @@ TEST(Windows, OutlierIsFlaggedAndKept) {
   PairField f;
   e.push(test::draw(d, cam), f);
   e.push(test::draw(b, cam), f);
+  // The moved disk in image coordinates (y down), and the window whose tile holds its centre.
+  const double ox = d.x[odd], oy = static_cast<double>(size) - d.y[odd];
+  const Grid& g = e.grid();
+  const auto col = static_cast<int>(ox / g.step), row = static_cast<int>(oy / g.step);
+  ASSERT_LT(std::abs(g.centre_x(col) - ox), 0.5 * g.window);
+  ASSERT_LT(std::abs(g.centre_y(row) - oy), 0.5 * g.window);
+  const auto over = static_cast<std::size_t>(row * g.cols + col);
+  EXPECT_EQ(f.flag[over], flag_outlier) << "window (" << row << ", " << col << ") over the moved disk";
+  EXPECT_LT(f.dx[over], 0.0);  // the measured vector is kept, only flagged: the disk's own -3 px
+  // Every flagged window off the frame's border lies next to the moved disk: no window of the uniform flow is
+  // flagged. (On the border, disks leave and enter the frame with the flow: their windows may be flagged.)
   int outliers = 0;
-  for (std::size_t k = 0; k < f.flag.size(); ++k) {
-    if (f.flag[k] == flag_outlier) {
+  for (int r = 1; r + 1 < g.rows; ++r) {
+    for (int c = 1; c + 1 < g.cols; ++c) {
+      const auto k = static_cast<std::size_t>(r * g.cols + c);
+      if (f.flag[k] != flag_outlier) continue;
       ++outliers;
-      EXPECT_FALSE(std::isnan(f.dx[k]));  // the measured vector is kept, only flagged
+      EXPECT_FALSE(std::isnan(f.dx[k]));
+      EXPECT_LE(std::hypot(g.centre_x(c) - ox, g.centre_y(r) - oy), radius + 0.75 * g.window)
+          << "flagged window (" << r << ", " << c << ") away from the moved disk";
     }
   }
   EXPECT_GE(outliers, 1);

@@ -199,8 +199,9 @@ TEST(Field, AutoTimeStepUsesTheFieldsSpeedBound) {
   const Field f = Field::from_case(ramps(), box_spec());
   const double v_bound = std::sqrt(2.0 * 20.0 * a_ramp);  // 2 * a * (10 + 10 sigma of ramps)
   const auto p = contact::HertzViscoelastic::make(10, 1, 0.5);
-  const double expected = std::min(contact::HertzViscoelastic::contact_time(p, 0.5, 2.0 * v_bound) / 200.0,
-                                   0.5 * contact::HertzViscoelastic::max_stable_dt(p, 1.0 / 6.0));
+  const double expected =
+      std::min(contact::HertzViscoelastic::contact_time(p, 0.5, 0.5, 2.0 * v_bound) / 200.0,
+               0.5 * contact::HertzViscoelastic::max_stable_dt(p, 1.0 / 6.0));
   EXPECT_DOUBLE_EQ(auto_time_step(law, s, 200.0, 0.5, f), expected);
 }
 

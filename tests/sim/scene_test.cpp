@@ -46,7 +46,9 @@ TEST(Clusters, HexExpandedHasTheLatticeGapAndTheAreaFraction) {
   spec.gap = 1.0;  // so that the smallest gap is the lattice's
   const auto ic = generate_clusters(spec, big_box(), &r);
   EXPECT_EQ(ic.size(), 10000u);
-  EXPECT_NEAR(r.phi0, 0.71, 1e-12);
+  // Measured on the placed centres: a triangular lattice of spacing d = 2 sqrt(phi_hex/phi0) holds
+  // pi sigma^2 per cell of sqrt(3)/2 d^2, i.e. phi0, to round-off.
+  EXPECT_NEAR(r.phi0, 0.71, 1e-9);
   // Spacing 2 sqrt(phi_hex/phi0): the gap between neighbours is that minus 2 sigma.
   EXPECT_NEAR(r.smallest_gap, 2.0 * std::sqrt(phi_hex / 0.71) - 2.0, 1e-9);
   // Radius of a circle of 5000 disks at phi0 = 0.71: sqrt(5000/0.71) = 83.9 (the paper's a = 83.7, Fig. 6b).
@@ -79,12 +81,44 @@ TEST(Clusters, JitterKeepsEveryGapOpen) {
   EXPECT_LT(r.smallest_gap, 2.0 * std::sqrt(phi_hex / 0.71) - 2.0);
 }
 
+// The area fraction of the disks whose centres lie within `rho` of the left cluster's centroid, by counting:
+// a second measurement, away from the rim, independent of the report's hull.
+double counted_fraction(const core::InitialConditions& ic, double rho) {
+  const std::size_t n = ic.size() / 2;
+  double cx = 0.0, cy = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    cx += ic.x[i], cy += ic.y[i];
+  cx /= static_cast<double>(n), cy /= static_cast<double>(n);
+  std::size_t inside = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    inside += std::hypot(ic.x[i] - cx, ic.y[i] - cy) < rho;
+  return static_cast<double>(inside) / (rho * rho);  // inside pi sigma^2 / (pi rho^2)
+}
+
 TEST(Clusters, HexVacanciesTouchAndHaveTheAreaFraction) {
+  for (const double phi0 : {0.71, 0.6}) {
+    SceneReport r;
+    const auto ic = generate_clusters(circle(2000, core::Packing::hex_vacancies, phi0), big_box(), &r);
+    EXPECT_EQ(ic.size(), 4000u);
+    EXPECT_NEAR(r.smallest_gap, 0.0, 1e-9);  // rows of touching disks
+    // The kept fraction phi0/phi_hex of a close packing: measured on the hull and by counting inside 3/4 of
+    // the cluster's radius sqrt(n / phi0) (about 1100 disks: binomial spread 1 %).
+    EXPECT_NEAR(r.phi0, phi0, 0.01 * phi0) << "phi0 = " << phi0;
+    EXPECT_NEAR(counted_fraction(ic, 0.75 * std::sqrt(2000.0 / phi0)), phi0, 0.03 * phi0)
+        << "phi0 = " << phi0;
+  }
+}
+
+TEST(Clusters, ReportedAreaFractionIsMeasuredNotEchoed) {
+  // hex_expanded at another phi0 and size, and the counted fraction of the 5000-disk lattice
   SceneReport r;
-  const auto ic = generate_clusters(circle(2000, core::Packing::hex_vacancies), big_box(), &r);
-  EXPECT_EQ(ic.size(), 4000u);
-  EXPECT_NEAR(r.smallest_gap, 0.0, 1e-9);  // rows of touching disks
-  EXPECT_NEAR(r.phi0, 0.71, 1e-12);
+  const auto ic = generate_clusters(circle(700, core::Packing::hex_expanded, 0.5), big_box(), &r);
+  EXPECT_NEAR(r.phi0, 0.5, 1e-9);
+  EXPECT_NEAR(counted_fraction(ic, 0.75 * std::sqrt(700.0 / 0.5)), 0.5, 0.03);
+  // random sequential addition: the hull sees the packing's own fraction (to its rim's few percent)
+  const auto rsa = generate_clusters(circle(1500, core::Packing::random_sequential, 0.4), big_box(), &r);
+  EXPECT_NEAR(r.phi0, 0.4, 0.03);
+  EXPECT_NEAR(counted_fraction(rsa, 0.75 * std::sqrt(1500.0 / 0.4)), 0.4, 0.03);
 }
 
 TEST(Clusters, RandomSequentialAdditionPlacesWithoutOverlapAndRefusesAboveItsJammingLimit) {

@@ -6,7 +6,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <memory>
+
+#include <malloc.h>
+#include <unistd.h>
 
 #include "sim/bench_scenes.hpp"
 #include "sim/contact/force_loop.hpp"
@@ -35,7 +41,8 @@ void reference_forces(const Law::Params& p, State& s, const NeighborList& list) 
       const double a_i = r * s.radius[i] / rsum, a_j = r - a_i;
       const double dvx = s.pvx[i] - s.pvx[j], dvy = s.pvy[i] - s.pvy[j];
       const contact::Geometry g{rsum - r, -(dvx * nx + dvy * ny),
-                                -dvx * ny + dvy * nx - (s.pomega[i] * a_i + s.pomega[j] * a_j)};
+                                -dvx * ny + dvy * nx - (s.pomega[i] * a_i + s.pomega[j] * a_j),
+                                s.radius[i] * (rsum - s.radius[i]) / rsum};
       const auto f = Law::evaluate(p, g);
       const double fxij = f.f_n * nx - f.f_t * ny, fyij = f.f_n * ny + f.f_t * nx;
       fxi += fxij;
@@ -218,13 +225,41 @@ TEST(FastPaths, TwoThreadsAddTheFieldToTheirOwnDisksOnly) {
   }
 }
 
+// Resident set size of this process, bytes (Linux: /proc/self/statm, second field, in pages).
+double resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  double pages = 0.0, resident = 0.0;
+  statm >> pages >> resident;
+  return resident * static_cast<double>(::sysconf(_SC_PAGESIZE));
+}
+
+// The memory per disk is measured, not taken from the simulation's own accounting: the growth of the resident
+// set from a live simulation of n1 disks to one of n2 (the first destroyed before the second is made), both
+// stepped so that every buffer is touched, over n2 - n1: fixed costs (thread stacks, code) cancel.
+// Allocations above 64 KiB are mapped and unmapped directly (no dynamic threshold), so freed arrays (the
+// scenes' temporaries, the first simulation) leave the resident set.
 TEST(FastPaths, MemoryPerDiskIsUnder300Bytes) {
-  const auto b = make_bench_scene(BenchScene::jammed, 20000);
-  Simulation sim(State::from_initial(b.ic), b.box, b.law, b.dt);
-  sim.set_threads(2);
-  sim.set_cell_order(true);
-  sim.advance(2);
-  EXPECT_LT(static_cast<double>(sim.bytes()) / static_cast<double>(b.ic.size()), 300.0);
+  ASSERT_EQ(::mallopt(M_MMAP_THRESHOLD, 64 * 1024), 1);
+  const auto make = [](std::size_t n) {
+    auto b = make_bench_scene(BenchScene::jammed, n);
+    auto sim = std::make_unique<Simulation>(State::from_initial(b.ic), b.box, b.law, b.dt);
+    sim->set_threads(2);
+    sim->set_cell_order(true);
+    sim->advance(2);
+    return sim;
+  };
+  constexpr std::size_t n1 = 5000, n2 = 25000;
+  auto sim = make(n1);
+  const double rss1 = resident_bytes();
+  sim.reset();
+  sim = make(n2);
+  const double rss2 = resident_bytes();
+  const double per_disk = (rss2 - rss1) / static_cast<double>(n2 - n1);
+  std::printf("resident growth %.0f bytes per disk (own accounting %.0f)\n", per_disk,
+              static_cast<double>(sim->bytes()) / static_cast<double>(n2));
+  EXPECT_LT(per_disk, 300.0);
+  // and the measurement sees the simulation at all: its 17 arrays of doubles alone are 136 bytes per disk
+  EXPECT_GT(per_disk, 136.0);
 }
 
 }  // namespace

@@ -70,10 +70,23 @@ void NeighborList::bin(const State& s) {
   const double r_max = *std::max_element(s.radius.begin(), s.radius.end());
   const double cell = 2.0 * r_max + skin_;
   const double xmin = *xmin_it, ymin = *ymin_it;
-  // The grid covers the disks' bounding box, not the box: a scene in a huge box costs no empty cells.
-  nx_ = static_cast<std::size_t>(std::floor((*xmax_it - xmin) / cell)) + 1;
-  ny_ = static_cast<std::size_t>(std::floor((*ymax_it - ymin) / cell)) + 1;
-  GB_ASSERT(nx_ * ny_ < (std::size_t{1} << 31), "cell grid {} x {} too large", nx_, ny_);
+  // The grid covers the disks' bounding box, not the box: a scene in a huge box costs no empty cells. A disk
+  // flung far away (finite, but a grid of more than 2^31 cells) is a numerical failure too, checked before
+  // the cell counts are cast to integers.
+  const double cells_x = std::floor((*xmax_it - xmin) / cell) + 1.0;
+  const double cells_y = std::floor((*ymax_it - ymin) / cell) + 1.0;
+  if (!(cells_x * cells_y < 0x1p31)) {
+    const auto far = cells_x >= cells_y ? (std::abs(*xmax_it) > std::abs(xmin) ? xmax_it : xmin_it)
+                                        : (std::abs(*ymax_it) > std::abs(ymin) ? ymax_it : ymin_it);
+    const auto i = static_cast<std::size_t>(far - (cells_x >= cells_y ? s.x.begin() : s.y.begin()));
+    throw NumericalError(
+        fmt::format("disk {} (id {}) is at ({:.6g}, {:.6g}): the disks span {:.3g} x {:.3g} "
+                    "sigma, too far apart for the cell grid",
+                    i, i < s.id.size() ? s.id[i] : static_cast<std::int64_t>(i), s.x[i], s.y[i],
+                    *xmax_it - xmin, *ymax_it - ymin));
+  }
+  nx_ = static_cast<std::size_t>(cells_x);
+  ny_ = static_cast<std::size_t>(cells_y);
 
   cell_start_.assign(nx_ * ny_ + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {

@@ -2,14 +2,18 @@
 // The cell-list neighbour list against the all-pairs reference (STYLE G12).
 #include "sim/neighbor/neighbor_list.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <random>
 #include <set>
 
+#include "core/error.hpp"
 #include "sim/contact/force_loop.hpp"
 #include "sim/contact/laws/hertz_viscoelastic.hpp"
+#include "sim/simulation.hpp"
 
 namespace gb::sim {
 namespace {
@@ -81,6 +85,40 @@ TEST(NeighborList, RebuildIsRequestedOnlyAfterHalfTheSkin) {
   EXPECT_FALSE(list.needs_rebuild(s));
   s.x[7] += 0.02;
   EXPECT_TRUE(list.needs_rebuild(s));
+}
+
+// A non-finite position is reported before it is binned (casting it to a cell index would be undefined
+// behaviour), naming the disk by its input id; inside advance() it stops the run with the step, on one
+// thread or several (an exception must not leave the OpenMP region).
+TEST(NeighborList, ANonFinitePositionIsANumericalErrorNamingTheDisk) {
+  core::InitialConditions ic;
+  for (int i = 0; i < 6; ++i)
+    ic.push_back(10 + i, 3.0 * i, 0.0, 0.0, 0.0, 0.0, 1.0);
+  State s = State::from_initial(ic);
+  s.x[4] = std::numeric_limits<double>::quiet_NaN();
+  NeighborList list;
+  EXPECT_THAT([&] { list.build(s); },
+              testing::ThrowsMessage<NumericalError>(testing::HasSubstr("disk 4 (id 14) is at (nan, 0)")));
+  s.x[4] = 12.0;
+  s.y[2] = -std::numeric_limits<double>::infinity();
+  EXPECT_THAT([&] { list.build(s); }, testing::ThrowsMessage<NumericalError>(testing::HasSubstr("id 12")));
+
+  for (int threads : {1, 2}) {
+    ic.vx[3] = std::numeric_limits<double>::infinity();  // the first drift takes it to infinity
+    Simulation sim(State::from_initial(ic), Box{0.0, 0.0, false},
+                   contact::HertzViscoelastic::make(10, 1, 0.5), 0.1);
+    sim.set_threads(threads);
+    EXPECT_THAT([&] { sim.advance(10); },
+                testing::ThrowsMessage<NumericalError>(testing::AllOf(
+                    testing::HasSubstr("step 1 (t = 0.1 tau)"), testing::HasSubstr("(id 13)"))))
+        << threads << " thread(s)";
+    EXPECT_EQ(sim.step(), 0) << "no step completed";
+  }
+  // finite but flung far away: the cell grid would need more than 2^31 cells
+  State far = State::from_initial(ic);
+  far.x[5] = 1e300;
+  EXPECT_THAT([&] { list.build(far); },
+              testing::ThrowsMessage<NumericalError>(testing::HasSubstr("disk 5 (id 15) is at (1e+300, 0)")));
 }
 
 }  // namespace

@@ -76,10 +76,11 @@ inline void compute_batch(const typename Law::Params& params, std::size_t m, Pai
     const double r = std::sqrt(r2[c]);
     const double inv_r = 1.0 / r;
     const double nx = dx[c] * inv_r, ny = dy[c] * inv_r;
-    const double a_i = r * ri[c] / rsum[c], a_j = r - a_i;
+    const double q = ri[c] / rsum[c];  // R_i/(R_i + R_j): the lever arm's share and R* = R_j q
+    const double a_i = r * q, a_j = r - a_i;
     const double dvx = bdvx[c], dvy = bdvy[c];
     const Geometry g{rsum[c] - r, -(dvx * nx + dvy * ny), -dvx * ny + dvy * nx - (wi[c] * a_i + wj[c] * a_j),
-                     ri[c] * (rsum[c] - ri[c]) / rsum[c]};
+                     (rsum[c] - ri[c]) * q};
     const Force f = Law::evaluate(p, g);
     ofx[c] = f.f_n * nx - f.f_t * ny;
     ofy[c] = f.f_n * ny + f.f_t * nx;

@@ -38,11 +38,12 @@ void reference_forces(const Law::Params& p, State& s, const NeighborList& list) 
       if (r2 >= rsum * rsum) continue;
       const double r = std::sqrt(r2), inv_r = 1.0 / r;
       const double nx = dx * inv_r, ny = dy * inv_r;
-      const double a_i = r * s.radius[i] / rsum, a_j = r - a_i;
+      const double q = s.radius[i] / rsum;
+      const double a_i = r * q, a_j = r - a_i;
       const double dvx = s.pvx[i] - s.pvx[j], dvy = s.pvy[i] - s.pvy[j];
       const contact::Geometry g{rsum - r, -(dvx * nx + dvy * ny),
                                 -dvx * ny + dvy * nx - (s.pomega[i] * a_i + s.pomega[j] * a_j),
-                                s.radius[i] * (rsum - s.radius[i]) / rsum};
+                                (rsum - s.radius[i]) * q};
       const auto f = Law::evaluate(p, g);
       const double fxij = f.f_n * nx - f.f_t * ny, fyij = f.f_n * ny + f.f_t * nx;
       fxi += fxij;

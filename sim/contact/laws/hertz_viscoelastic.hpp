@@ -86,7 +86,8 @@ struct HertzViscoelastic {
   static double radius_factor(double r_eff) noexcept { return std::sqrt(2.0 * r_eff); }
 
   [[nodiscard]] static Force evaluate(const Params& p, const Geometry& g) noexcept {
-    const double sqrt_xi = std::sqrt(g.delta) * radius_factor(g.r_eff);
+    // sqrt(2 R* xi): one square root; for R* = 1/2 the product is xi itself, so unit disks get sqrt(xi) exactly
+    const double sqrt_xi = std::sqrt(2.0 * g.r_eff * g.delta);
     const double f_n = std::max(0.0, sqrt_xi * (hertz_k * g.delta + p.k_damp() * g.delta_dot));
     const double f_t = std::min(p.beta() * std::abs(g.v_t), p.mu() * f_n);
     return {f_n, g.v_t > 0.0 ? -f_t : f_t};

@@ -240,6 +240,9 @@ double resident_bytes() {
 // Allocations above 64 KiB are mapped and unmapped directly (no dynamic threshold), so freed arrays (the
 // scenes' temporaries, the first simulation) leave the resident set.
 TEST(FastPaths, MemoryPerDiskIsUnder300Bytes) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's allocator (quarantine, shadow memory) is not the one measured";
+#endif
   ASSERT_EQ(::mallopt(M_MMAP_THRESHOLD, 64 * 1024), 1);
   const auto make = [](std::size_t n) {
     auto b = make_bench_scene(BenchScene::jammed, n);

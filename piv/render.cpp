@@ -120,7 +120,6 @@ void render_frame(const SceneView& s, const Camera& cam, const Imperfections& im
   GB_ASSERT(s.y.size() == s.x.size() && s.radius.size() == s.x.size(), "scene arrays differ in length");
   const bool blur = imp.exposure_s > 0.0 && imp.blur_samples > 1;
   const int samples = blur ? imp.blur_samples : 1;
-  // The disk layer: 0 = plate, 1 = full-brightness disk; then background, illumination and noise.
   // The disk layer: 0 = plate, 1 = full-brightness disk; then background, illumination and noise. With motion
   // blur the layer is the average of `samples` instants.
   cv::Mat layer(cam.height, cam.width, CV_32F, cv::Scalar(0.0));

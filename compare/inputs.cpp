@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <optional>
 
 #include "core/error.hpp"
@@ -178,8 +179,13 @@ fits::Series sigma_series(const EnergyCurve& curve) {
   return s;
 }
 
-std::optional<Plate> plate_of(const core::Case& c) {
+std::optional<Plate> plate_of(const RunData& run) {
+  const core::Case& c = run.resolved;
   const double w = c.box.width, h = c.box.height;
+  if (run.film_plate) {
+    const auto [x0, y0] = *run.film_plate;
+    return Plate{x0, y0, x0 + w, y0 + h};
+  }
   if (c.is_experiment()) {
     return Plate{c.experiment.plate_origin_x, c.experiment.plate_origin_y, c.experiment.plate_origin_x + w,
                  c.experiment.plate_origin_y + h};
@@ -209,7 +215,7 @@ double inside_distance(const Plate& p, double x, double y) {
 
 std::optional<double> edge_time(const RunData& run, const core::TargetSpec& target,
                                 const EnergyCurve& curve) {
-  const auto plate = plate_of(run.resolved);
+  const auto plate = plate_of(run);
   if (!plate) {
     throw InputError(fmt::format("{}: the box has no walls and no ramps: the plate has no edges to reach",
                                  target.label()));

@@ -340,8 +340,13 @@ RunData load_run(const fs::path& dir, const std::optional<fs::path>& case_file,
   if (resolved.is_experiment()) {
     RunData run;
     run.dir = dir;
-    for (const auto& side : resolved.sides())
+    for (const auto& side : resolved.sides()) {
       run.sides.push_back(load_side(dir, side));
+      if (side == "experiment") {
+        run.sides.back().film_plate = {resolved.experiment.plate_origin_x,
+                                       resolved.experiment.plate_origin_y};
+      }
+    }
     run.resolved = std::move(resolved);
     return run;
   }

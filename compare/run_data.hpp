@@ -4,6 +4,7 @@
 // fill the structs in code. compare/ reads files only; it never runs the simulator.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -79,6 +80,9 @@ struct RunData {
   std::string side;
   std::vector<RunData> sides;
   std::vector<RunData> ensemble;
+  // The experiment side of an experiment case: the flat plate's lower-left corner in its film (the case's
+  // plate_origin, sigma); the plate has the case's box size.
+  std::optional<std::array<double, 2>> film_plate;
   // A group of cases (core::Group): one run per member case, in the group's order. Empty for a case.
   std::vector<RunData> members;
 

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "fits/window.hpp"
 
-#include <gsl/gsl_fit.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <span>
+#include <vector>
 
 #include "core/error.hpp"
 #include "fits/detail/gsl.hpp"
@@ -14,14 +14,69 @@ namespace gb::fits {
 
 namespace {
 
-// Slope of the unweighted line through (lx[a..b), ly[a..b)); NaN if fewer than 3 points or a single x.
-double line_slope(std::span<const double> lx, std::span<const double> ly, std::size_t a, std::size_t b) {
-  if (b - a < 3 || lx[b - 1] == lx[a]) return nan;
-  double c0 = 0, c1 = 0, cov00 = 0, cov01 = 0, cov11 = 0, sumsq = 0;
-  const int status =
-      gsl_fit_linear(lx.data() + a, 1, ly.data() + a, 1, b - a, &c0, &c1, &cov00, &cov01, &cov11, &sumsq);
-  return status == GSL_SUCCESS ? c1 : nan;
-}
+// Slopes of unweighted lines through windows [a, b) of (lx, ly), each of many points in O(1) from prefix sums
+// of the values shifted by their means (the shift keeps the sums' cancellation at ~1e-12 of a 0.1-decade
+// stencil's spread): slope = (S_xy - S_x S_y / m) / (S_xx - S_x^2 / m) over the m points. A stencil over 0.2
+// decades of a simulation observed 50,000 times holds thousands of points, which a fit per node made
+// quadratic.
+class LineSlopes {
+ public:
+  LineSlopes(std::span<const double> lx, std::span<const double> ly)
+      : lx_(lx), ly_(ly), sx_(lx.size() + 1), sy_(lx.size() + 1), sxx_(lx.size() + 1), sxy_(lx.size() + 1) {
+    double mx = 0.0, my = 0.0;
+    for (std::size_t i = 0; i < lx.size(); ++i) {
+      mx += lx[i];
+      my += ly[i];
+    }
+    if (!lx.empty()) {
+      mx /= static_cast<double>(lx.size());
+      my /= static_cast<double>(lx.size());
+    }
+    for (std::size_t i = 0; i < lx.size(); ++i) {
+      const double x = lx[i] - mx, y = ly[i] - my;
+      sx_[i + 1] = sx_[i] + x;
+      sy_[i + 1] = sy_[i] + y;
+      sxx_[i + 1] = sxx_[i] + x * x;
+      sxy_[i + 1] = sxy_[i] + x * y;
+    }
+  }
+
+  // NaN if fewer than 3 points or a single x.
+  double operator()(std::size_t a, std::size_t b) const {
+    if (b - a < 3 || lx_[b - 1] == lx_[a]) return nan;
+    if (b - a <= direct_points) return direct(a, b);
+    const double m = static_cast<double>(b - a);
+    const double sx = sx_[b] - sx_[a], sy = sy_[b] - sy_[a];
+    const double vxx = (sxx_[b] - sxx_[a]) - sx * sx / m;
+    const double vxy = (sxy_[b] - sxy_[a]) - sx * sy / m;
+    return vxx > 0.0 ? vxy / vxx : nan;
+  }
+
+ private:
+  // Up to this many points a stencil is fitted directly (two passes about its own means: exact to round-off,
+  // as a least-squares routine does it), beyond it from the prefix sums.
+  static constexpr std::size_t direct_points = 256;
+
+  double direct(std::size_t a, std::size_t b) const {
+    const double m = static_cast<double>(b - a);
+    double mx = 0.0, my = 0.0;
+    for (std::size_t i = a; i < b; ++i) {
+      mx += lx_[i];
+      my += ly_[i];
+    }
+    mx /= m;
+    my /= m;
+    double vxx = 0.0, vxy = 0.0;
+    for (std::size_t i = a; i < b; ++i) {
+      vxx += (lx_[i] - mx) * (lx_[i] - mx);
+      vxy += (lx_[i] - mx) * (ly_[i] - my);
+    }
+    return vxx > 0.0 ? vxy / vxx : nan;
+  }
+
+  std::span<const double> lx_, ly_;
+  std::vector<double> sx_, sy_, sxx_, sxy_;
+};
 
 }  // namespace
 
@@ -53,6 +108,7 @@ LocalSlopes local_slopes(std::span<const double> x, std::span<const double> y, d
     }
   }
   const double half = 0.5 * span_decades * std::numbers::ln10;
+  const LineSlopes line_slope(lx, ly);
   out.slope.resize(out.ln_x.size());
   std::size_t a = 0, b = 0;  // stencil [a, b) moves monotonically with the node
   for (std::size_t k = 0; k < out.ln_x.size(); ++k) {
@@ -62,7 +118,7 @@ LocalSlopes local_slopes(std::span<const double> x, std::span<const double> y, d
     b = std::max(a, b);
     while (b < n && lx[b] <= X + half)
       ++b;
-    out.slope[k] = line_slope(lx, ly, a, b);
+    out.slope[k] = line_slope(a, b);
   }
   return out;
 }

@@ -1,12 +1,19 @@
 # SPDX-License-Identifier: MIT
 # One file per subcommand; a new subcommand adds its file and its module here and one line in main.cpp.
-set(GB_APP_SOURCES main.cpp cmd_run.cpp cmd_collide.cpp cmd_render.cpp cmd_piv.cpp cmd_detect.cpp cmd_bench.cpp cmd_fit.cpp cmd_compare.cpp cmd_report.cpp interrupt.cpp)
+set(GB_APP_SOURCES cli.cpp cmd_run.cpp cmd_collide.cpp cmd_render.cpp cmd_piv.cpp cmd_detect.cpp cmd_bench.cpp cmd_fit.cpp cmd_compare.cpp cmd_report.cpp interrupt.cpp)
 set(GB_APP_LIBS gb::core gb::sim gb::piv gb::fits gb::compare gb::pipeline gb::report)
 
-add_executable(granbench ${GB_APP_SOURCES})
-target_link_libraries(granbench PRIVATE ${GB_APP_LIBS} CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+# The command's code as a library (gb_app: the tests of malformed input call app::run_cli in-process), and the
+# executable its main().
+add_library(gb_app STATIC ${GB_APP_SOURCES})
+target_link_libraries(gb_app PUBLIC ${GB_APP_LIBS} CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+target_include_directories(gb_app PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 # CLI11 and nlohmann/json are header-only and large: compiled once for all the subcommands' files.
-target_precompile_headers(granbench PRIVATE <CLI/CLI.hpp> <fmt/format.h> <nlohmann/json.hpp> <filesystem> <string>
+target_precompile_headers(gb_app PRIVATE <CLI/CLI.hpp> <fmt/format.h> <nlohmann/json.hpp> <filesystem> <string>
                           <vector>)
+gb_warnings(gb_app)
+gb_sanitize(gb_app)
+add_executable(granbench main.cpp)
+target_link_libraries(granbench PRIVATE gb_app)
 gb_warnings(granbench)
 gb_sanitize(granbench)

@@ -98,6 +98,12 @@ void add_detect_command(CLI::App& app, int& status) {
       }
     }
     const auto r = piv::detect_initial_conditions(*source, o->det);
+    if (r.ic.size() == 0) {
+      throw InputError(
+          fmt::format("{}: frame {}: no disks detected (a blank frame?); nothing to measure, "
+                      "nothing written",
+                      o->frames, r.frame));
+    }
     core::Units units;
     units.system = core::Units::System::physical;
     units.sigma_cm = o->det.sigma_cm;

@@ -1,55 +1,17 @@
 // SPDX-License-Identifier: MIT
-// The granbench command. Exit status: 0 success, 1 a target or gate failed, 2 bad input (the message names
-// the file, the key or line, and what was expected), 3 a numerical failure or internal error, 130
-// interrupted.
-#include <fmt/core.h>
+// The granbench command (app/cli.cpp).
+#include <cstdio>
+#include <cstdlib>
 
-#include <CLI/CLI.hpp>
-#include <exception>
-
-#include "app/commands.hpp"
-#include "core/error.hpp"
-#include "core/version.hpp"
+#include "app/cli.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{
-      "granbench: benchmarks of 2D granular-gas simulations against experiment "
-      "(Burton, Lu & Nagel, PRE 88, 062204 (2013))"};
-  app.set_version_flag("--version", gb::version);
-  app.require_subcommand(1);
-  int status = 0;
-  gb::app::add_run_command(app, status);
-  gb::app::add_collide_command(app, status);
-  gb::app::add_bench_command(app, status);
-  gb::app::add_render_command(app, status);
-  gb::app::add_piv_command(app, status);
-  gb::app::add_detect_command(app, status);
-  gb::app::add_fit_command(app, status);
-  gb::app::add_compare_commands(app, status, argc, argv);
-  gb::app::add_report_command(app, status);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "granbench: {}\n", e.what());
-    return 2;
-  } catch (const gb::InputError& e) {
-    fmt::print(stderr, "granbench: error: {}\n", e.what());
-    return 2;
-  } catch (const gb::IoError& e) {
-    fmt::print(stderr, "granbench: error: {}\n", e.what());
-    return 2;
-  } catch (const gb::NumericalError& e) {
-    fmt::print(stderr, "granbench: numerical failure: {}\n", e.what());
-    return 3;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "granbench: internal error: {}\n", e.what());
-    return 3;
+  const int status = gb::app::run_cli(argc, argv);
+  if (status == 2 || status == 3) {
+    // A failed command has closed and removed its files while unwinding. HDF5's exit handler would close
+    // again a file whose close failed (a full disk) and crashes doing so (HDF5 1.10, H5F__close_cb): skip it.
+    std::fflush(nullptr);
+    std::_Exit(status);
   }
   return status;
 }

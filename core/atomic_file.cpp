@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "core/atomic_file.hpp"
 
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
 
 #include <fstream>
 #include <system_error>
@@ -36,6 +40,30 @@ void AtomicFile::commit() {
     throw IoError(
         fmt::format("{}: cannot rename from {}: {}", target_.string(), temp_.string(), ec.message()));
   committed_ = true;
+}
+
+std::size_t remove_stale_temporaries(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::size_t removed = 0;
+  std::filesystem::directory_iterator it(dir, ec);
+  if (ec) return 0;
+  const std::string_view marker = ".tmp-";
+  for (const auto& entry : it) {
+    const std::string name = entry.path().filename().string();
+    const auto at = name.rfind(marker);
+    if (at == std::string::npos || at + marker.size() == name.size()) continue;
+    const char* first = name.data() + at + marker.size();
+    const char* last = name.data() + name.size();
+    long pid = 0;
+    const auto [end, err] = std::from_chars(first, last, pid);
+    if (err != std::errc() || end != last || pid <= 0) continue;
+    if (pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive (or not ours to ask)
+    std::error_code rm;
+    std::filesystem::remove_all(entry.path(), rm);
+    if (!rm) ++removed;
+  }
+  return removed;
 }
 
 void write_text_atomically(const std::filesystem::path& target, const std::string& text) {

@@ -24,6 +24,11 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+// Removes the temporary files and folders (`<name>.tmp-<pid>`) that a killed process left in `dir`: those of
+// processes that no longer run (kill(pid, 0) fails with ESRCH). Those of live processes are kept: another run
+// may be writing there. Returns how many were removed; a missing `dir` is not an error.
+std::size_t remove_stale_temporaries(const std::filesystem::path& dir);
+
 // Writes text to `target` through an AtomicFile.
 void write_text_atomically(const std::filesystem::path& target, const std::string& text);
 

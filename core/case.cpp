@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <type_traits>
 #include <variant>
@@ -66,6 +67,14 @@ std::string describe(const toml::node& node) {
   return os.str();
 }
 
+// A TOML number as a double. toml++'s value<double>() is empty for an integer that a double does not hold
+// exactly (9223372036854775807): such an integer is taken rounded, like any huge number, and then checked.
+double number_of(const toml::node& n) {
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  if (const auto* f = n.as_floating_point()) return f->get();
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
 // One TOML table of the case with checked access; finish() rejects keys nobody asked for.
 class Section {
  public:
@@ -98,7 +107,7 @@ class Section {
       return *fallback;
     }
     if (!node->is_number()) throw error(node, key, "expected a number");
-    const double v = *node->value<double>();
+    const double v = number_of(*node);
     if (!std::isfinite(v)) throw error(node, key, "must be finite");
     if (accept == Accept::non_negative && v < 0.0) throw error(node, key, "must be >= 0");
     if (accept == Accept::positive && v <= 0.0) throw error(node, key, "must be > 0");
@@ -204,8 +213,8 @@ void parse_clusters(Section s, const Units& u, ClusterSpec& c) {
     if (arr == nullptr || arr->size() != 2 || !(*arr)[0].is_number() || !(*arr)[1].is_number()) {
       throw s.error(axes_node, "semi_axes", "expected two numbers [along x, along y]");
     }
-    c.semi_axis_x = u.length(*(*arr)[0].value<double>());
-    c.semi_axis_y = u.length(*(*arr)[1].value<double>());
+    c.semi_axis_x = u.length(number_of((*arr)[0]));
+    c.semi_axis_y = u.length(number_of((*arr)[1]));
     if (!(c.semi_axis_x > 0.0) || !(c.semi_axis_y > 0.0) || !std::isfinite(c.semi_axis_x) ||
         !std::isfinite(c.semi_axis_y)) {
       throw s.error(axes_node, "semi_axes", "both semi-axes must be finite and > 0");
@@ -235,10 +244,10 @@ std::optional<std::pair<double, double>> number_pair(Section& s, std::string_vie
   if (node == nullptr) return std::nullopt;
   const auto* arr = node->as_array();
   if (arr == nullptr || arr->size() != 2 || !(*arr)[0].is_number() || !(*arr)[1].is_number() ||
-      !std::isfinite(*(*arr)[0].value<double>()) || !std::isfinite(*(*arr)[1].value<double>())) {
+      !std::isfinite(number_of((*arr)[0])) || !std::isfinite(number_of((*arr)[1]))) {
     throw s.error(node, key, fmt::format("expected {}, two finite numbers", what));
   }
-  return std::pair{*(*arr)[0].value<double>(), *(*arr)[1].value<double>()};
+  return std::pair{number_of((*arr)[0]), number_of((*arr)[1])};
 }
 
 // [[initial.release.cluster]] tables: one ReleaseClusterSpec each.
@@ -361,7 +370,7 @@ void parse_model(Section s, ModelSpec& m) {
     const std::string_view key = k.str();
     if (key == "law") continue;
     if (!v.is_number()) throw s.error(&v, key, "expected a number (model parameters are reduced)");
-    m.params.set(std::string(key), *v.value<double>());
+    m.params.set(std::string(key), number_of(v));
   }
 }
 
@@ -371,8 +380,8 @@ void parse_run(Section s, const Units& u, RunSpec& r, bool needs_t_end) {
   if (const auto* dt = s.find("dt")) {
     if (dt->is_string() && dt->as_string()->get() == "auto") {
       r.dt.reset();
-    } else if (dt->is_number() && std::isfinite(*dt->value<double>()) && *dt->value<double>() > 0.0) {
-      r.dt = u.time(*dt->value<double>());
+    } else if (dt->is_number() && std::isfinite(number_of(*dt)) && number_of(*dt) > 0.0) {
+      r.dt = u.time(number_of(*dt));
     } else {
       throw s.error(dt, "dt", "expected \"auto\" or a time step > 0");
     }
@@ -386,6 +395,8 @@ void parse_run(Section s, const Units& u, RunSpec& r, bool needs_t_end) {
   r.observe_interval = u.time(s.number("observe_interval", 0.0, Accept::non_negative));
   r.frame_interval = u.time(s.number("frame_interval", 0.0, Accept::non_negative));
   r.threads = static_cast<int>(s.integer("threads", 1, 1));
+  r.checkpoint_wall_interval = s.number("checkpoint_wall_interval", 60.0, Accept::non_negative);
+  r.checkpoint_interval = u.time(s.number("checkpoint_interval", 0.0, Accept::non_negative));
   if (s.table().contains("impact_time")) {
     r.impact_time = u.time(s.number("impact_time", 0.0, Accept::non_negative));
   }
@@ -454,12 +465,12 @@ void parse_experiment(Section s, const Units& u, const std::filesystem::path& ca
   if (const auto* node = s.find("plate_origin")) {
     const auto* arr = node->as_array();
     if (arr == nullptr || arr->size() != 2 || !(*arr)[0].is_number() || !(*arr)[1].is_number() ||
-        !std::isfinite(*(*arr)[0].value<double>()) || !std::isfinite(*(*arr)[1].value<double>())) {
+        !std::isfinite(number_of((*arr)[0])) || !std::isfinite(number_of((*arr)[1]))) {
       throw s.error(node, "plate_origin",
                     "expected [x, y]: the flat plate's lower-left corner in the film's coordinates");
     }
-    e.plate_origin_x = u.length(*(*arr)[0].value<double>());
-    e.plate_origin_y = u.length(*(*arr)[1].value<double>());
+    e.plate_origin_x = u.length(number_of((*arr)[0]));
+    e.plate_origin_y = u.length(number_of((*arr)[1]));
   }
   if (const auto* node = s.find("impact_frame")) {
     if (!(node->is_string() && node->as_string()->get() == "auto")) {
@@ -501,8 +512,8 @@ std::pair<double, double> number_range(Section& s, std::string_view key,
   if (arr == nullptr || arr->size() != 2 || !(*arr)[0].is_number() || !(*arr)[1].is_number()) {
     throw s.error(node, key, "expected [low, high], two numbers");
   }
-  const double lo = *(*arr)[0].value<double>();
-  const double hi = *(*arr)[1].value<double>();
+  const double lo = number_of((*arr)[0]);
+  const double hi = number_of((*arr)[1]);
   if (std::isnan(lo) || std::isnan(hi) || (!open_ends && (std::isinf(lo) || std::isinf(hi)))) {
     throw s.error(node, key,
                   open_ends ? "ends must be numbers (-inf and inf allowed)" : "both ends must be finite");
@@ -542,7 +553,7 @@ TargetSpec parse_target(Section s, int index, const Units& case_units, const std
   const auto* expected = s.find("expected");
   if (expected == nullptr) throw s.error(nullptr, "expected", "missing, expected a value or [low, high]");
   if (expected->is_number()) {
-    t.expected_lo = t.expected_hi = *expected->value<double>();
+    t.expected_lo = t.expected_hi = number_of(*expected);
     if (!std::isfinite(t.expected_lo)) throw s.error(expected, "expected", "must be finite");
   } else if (expected->is_array()) {
     const auto r = number_range(s, "expected", std::nullopt, true);  // one-sided: [-inf, x] or [x, inf]
@@ -585,7 +596,7 @@ TargetSpec parse_target(Section s, int index, const Units& case_units, const std
     TargetKey tk;
     tk.line = static_cast<int>(v.source().begin.line);
     if (v.is_number()) {
-      tk.value = *v.value<double>();
+      tk.value = number_of(v);
     } else if (v.is_string()) {
       tk.value = std::string(v.as_string()->get());
       if (key == "reference") {  // a file, relative to the case file (like initial.file)
@@ -597,7 +608,7 @@ TargetSpec parse_target(Section s, int index, const Units& case_units, const std
       std::vector<double> values;
       for (const auto& e : *arr) {
         if (!e.is_number()) throw s.error(&v, key, "expected a number, a string or an array of numbers");
-        values.push_back(*e.value<double>());
+        values.push_back(number_of(e));
       }
       tk.value = std::move(values);
     } else {
@@ -1047,7 +1058,9 @@ std::string Case::resolved_toml() const {
       if (!t.reason.empty()) tt.insert("reason", t.reason);
       tt.insert("units", name_of(system_choices, t.units));
       if (!t.side.empty()) tt.insert("side", t.side);
-      for (const auto& [k, v] : t.keys) {
+      for (const auto& entry : t.keys) {
+        const auto& k = entry.first;  // a named variable: clang 14 cannot capture a structured binding
+        const auto& v = entry.second;
         std::visit(
             [&tt, &k](const auto& x) {
               using X = std::decay_t<decltype(x)>;

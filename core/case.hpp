@@ -114,6 +114,11 @@ struct RunSpec {
   double observe_interval = 0.0;     // tau; 0 = every step
   double frame_interval = 0.0;       // tau; 0 = no frames
   int threads = 1;
+  // Checkpoints of `granbench run` (sim/checkpoint.hpp): every checkpoint_wall_interval seconds of wall time
+  // (0 = never) and every checkpoint_interval of simulated time (tau; 0 = never). They do not change the
+  // run's results, so resolved_toml() does not echo them (a resumed run may change them).
+  double checkpoint_wall_interval = 60.0;  // s of wall time
+  double checkpoint_interval = 0.0;        // tau
   // The impact on this run's clock (tau), when it was measured (an experiment's film, or the model run from
   // the state measured on it); empty: found from the run (compare/inputs.hpp).
   std::optional<double> impact_time;

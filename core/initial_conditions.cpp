@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <unordered_map>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
@@ -59,6 +60,9 @@ Scales parse_units_line(std::string_view line, const Units& u, const std::string
 }  // namespace
 
 InitialConditions read_initial_csv(const std::filesystem::path& file, const Units& units) {
+  if (std::filesystem::is_directory(file)) {
+    throw InputError(fmt::format("{}: is a folder, expected an initial-conditions CSV file", file.string()));
+  }
   std::ifstream in(file);
   if (!in) throw IoError(fmt::format("{}: cannot open initial-conditions CSV", file.string()));
   const std::string name = file.string();
@@ -67,6 +71,7 @@ InitialConditions read_initial_csv(const std::filesystem::path& file, const Unit
   std::optional<Scales> scales;
   bool header_seen = false;
   InitialConditions ic;
+  std::unordered_map<std::int64_t, int> id_line;  // id -> the line that gave it
   static constexpr std::string_view header[] = {"id", "x", "y", "vx", "vy", "omega", "radius"};
   while (std::getline(in, line)) {
     ++line_no;
@@ -104,12 +109,25 @@ InitialConditions read_initial_csv(const std::filesystem::path& file, const Unit
             fmt::format("{}: column '{}' = '{}': expected a finite number", where, header[k], f));
       }
     }
-    if (v[0] != std::floor(v[0]))
-      throw InputError(fmt::format("{}: id = {}: expected an integer", where, v[0]));
+    // Ids up to 2^53 (exact in a double, and in the frames' id order); each disk once.
+    if (v[0] != std::floor(v[0]) || std::fabs(v[0]) > 9007199254740992.0)
+      throw InputError(
+          fmt::format("{}: id = {}: expected an integer of magnitude <= 2^53", where, fields[0]));
     if (!(v[6] > 0.0)) throw InputError(fmt::format("{}: radius = {}: must be > 0", where, v[6]));
-    ic.push_back(static_cast<std::int64_t>(v[0]), v[1] * scales->length, v[2] * scales->length,
-                 v[3] * scales->velocity, v[4] * scales->velocity, v[5] * scales->angular,
-                 v[6] * scales->length);
+    const auto id = static_cast<std::int64_t>(v[0]);
+    if (const auto [it, fresh] = id_line.emplace(id, line_no); !fresh) {
+      throw InputError(fmt::format("{}: id = {}: duplicate, line {} has it already (each disk once)", where,
+                                   id, it->second));
+    }
+    const double scaled[6] = {v[1] * scales->length,   v[2] * scales->length,  v[3] * scales->velocity,
+                              v[4] * scales->velocity, v[5] * scales->angular, v[6] * scales->length};
+    for (int k = 0; k < 6; ++k) {
+      if (!std::isfinite(scaled[k])) {
+        throw InputError(fmt::format("{}: column '{}' = '{}': out of range in reduced units", where,
+                                     header[k + 1], fields[static_cast<std::size_t>(k + 1)]));
+      }
+    }
+    ic.push_back(id, scaled[0], scaled[1], scaled[2], scaled[3], scaled[4], scaled[5]);
   }
   if (!header_seen) throw InputError(fmt::format("{}: no header line 'id,x,y,vx,vy,omega,radius'", name));
   if (ic.size() == 0) throw InputError(fmt::format("{}: no disks after the header", name));

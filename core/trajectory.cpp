@@ -111,6 +111,12 @@ void TrajectoryWriter::write_observables(std::int64_t step, double time, std::sp
   }
 }
 
+void TrajectoryWriter::flush() {
+  if (H5Fflush(h5_.get(), H5F_SCOPE_GLOBAL) < 0) {
+    throw IoError(fmt::format("{}: cannot flush", file_.temp_path().string()));
+  }
+}
+
 void TrajectoryWriter::finish(bool complete) {
   h5::write_attribute(parameters_.get(), "complete", std::int64_t{complete ? 1 : 0});
   observable_series_.clear();

@@ -51,7 +51,14 @@ class TrajectoryWriter {
   void write_observables(std::int64_t step, double time, std::span<const double> values);
   // Closes the file and renames it onto its target. `complete = false` marks an interrupted run.
   void finish(bool complete);
+  // Writes everything appended so far to the temporary file, which is then a readable (incomplete) trajectory
+  // that a checkpoint copies (sim/checkpoint.hpp).
+  void flush();
+  const std::filesystem::path& temp_path() const { return file_.temp_path(); }
   std::size_t frames_written() const { return frames_; }
+  std::size_t observable_rows() const {
+    return observable_series_.empty() ? 0 : static_cast<std::size_t>(observable_series_[0].value.rows());
+  }
 
  private:
   struct Series {

@@ -23,10 +23,35 @@ using clock = std::chrono::steady_clock;
 
 }  // namespace
 
+namespace {
+PipelineResult run_scene_pipeline(const core::Case& c, const std::filesystem::path& out_dir,
+                                  const PipelineControl& control);
+}  // namespace
+
 PipelineResult run_pipeline(const core::Case& c, const std::filesystem::path& out_dir,
                             const PipelineControl& control) {
   compare::check_targets(c);  // bad targets are bad input: found before anything runs
   if (c.is_experiment()) return run_experiment(c, out_dir, control);
+  // Bad input found by a stage (the initial-conditions CSV, the scene, a full disk): the echo of the case
+  // written first is no output of a case that did not run.
+  const auto drop_echo = [&out_dir] {
+    std::error_code ec;
+    std::filesystem::remove(out_dir / "case.toml", ec);
+  };
+  try {
+    return run_scene_pipeline(c, out_dir, control);
+  } catch (const InputError&) {
+    drop_echo();
+    throw;
+  } catch (const IoError&) {
+    drop_echo();
+    throw;
+  }
+}
+
+namespace {
+PipelineResult run_scene_pipeline(const core::Case& c, const std::filesystem::path& out_dir,
+                                  const PipelineControl& control) {
   const auto log = [&control](const std::string& line) {
     if (control.log) control.log(line);
   };
@@ -72,6 +97,7 @@ PipelineResult run_pipeline(const core::Case& c, const std::filesystem::path& ou
   result.score.wall_time_s = seconds_since(start);
   return result;
 }
+}  // namespace
 
 compare::CaseScore score_stage(const core::Case& c, const std::filesystem::path& out_dir, bool interrupted) {
   if (!interrupted) return compare::score_run(compare::load_run(out_dir, std::nullopt));

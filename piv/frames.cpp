@@ -104,8 +104,11 @@ class FolderSource final : public FrameSource {
     path_ = dir;
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
-      if (e.is_regular_file() && is_image_extension(e.path().extension().string()))
-        files_.push_back(e.path());
+      if (!is_image_extension(e.path().extension().string())) continue;
+      if (!e.is_regular_file()) {
+        throw InputError(fmt::format("{}: not a file: expected an image frame", e.path().string()));
+      }
+      files_.push_back(e.path());
     }
     if (ec) throw IoError(fmt::format("{}: cannot list the folder: {}", dir.string(), ec.message()));
     if (files_.empty()) {
@@ -115,7 +118,13 @@ class FolderSource final : public FrameSource {
     std::sort(files_.begin(), files_.end(), [](const fs::path& a, const fs::path& b) {
       return natural_less(a.filename().string(), b.filename().string());
     });
-    if (fs::exists(dir / "frames.json")) info_ = info_from_json(dir / "frames.json");
+    if (fs::exists(dir / "frames.json")) {
+      info_ = info_from_json(dir / "frames.json");
+      if (!info_.times_s.empty() && info_.times_s.size() != files_.size()) {
+        throw InputError(fmt::format("{}: times_s holds {} times for the folder's {} frames",
+                                     (dir / "frames.json").string(), info_.times_s.size(), files_.size()));
+      }
+    }
   }
   std::size_t size() const override { return files_.size(); }
   void read(std::size_t k, cv::Mat& out) override {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <span>
 #include <unordered_map>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "core/trajectory.hpp"
 #include "core/version.hpp"
 #include "sim/apparatus.hpp"
+#include "sim/checkpoint.hpp"
 #include "sim/simulation.hpp"
 
 namespace gb::sim {
@@ -42,7 +44,40 @@ core::InitialConditions initial_conditions(const core::Case& c, SceneReport* rep
 }
 
 RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, const RunControl& control) {
+  if (c.is_pairs()) {
+    throw InputError(fmt::format(
+        "{}: a [pairs] case has no scene to run: it runs through `granbench pipeline`", c.file.string()));
+  }
   RunReport report;
+  const std::string resolved = c.resolved_toml();
+  core::remove_stale_temporaries(out_dir);
+  std::optional<std::filesystem::path> cp_folder;
+  std::optional<Checkpoint> cp;
+  if (control.resume) {
+    cp_folder = latest_checkpoint(out_dir);
+    if (!cp_folder) {
+      throw InputError(
+          fmt::format("{}: no checkpoint to resume from (checkpoint-<step>/ folders, written by "
+                      "`granbench run` every run.checkpoint_wall_interval s)",
+                      out_dir.string()));
+    }
+    cp = read_checkpoint(*cp_folder);
+    if (cp->code_version != gb::version) {
+      throw InputError(
+          fmt::format("{}: written by granbench {}, this is {}: a run resumes bit for bit only "
+                      "with the code that started it",
+                      cp_folder->string(), cp->code_version, gb::version));
+    }
+    if (cp->case_toml != resolved) {
+      throw InputError(
+          fmt::format("{}: not the case checkpointed in {} (resume with the same case file, "
+                      "variant and --set; compare its /case_toml)",
+                      c.file.string(), cp_folder->string()));
+    }
+    report.resumed_from = cp->step;
+  } else {
+    remove_checkpoints(out_dir);
+  }
   const auto ic = initial_conditions(c, &report.scene);
   const auto law = contact::make_law(c.model);
   State state = State::from_initial(ic);
@@ -60,6 +95,14 @@ RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, co
   sim.set_field(field);
   sim.set_threads(std::max(1, c.run.threads));
   sim.set_cell_order(true);  // disks renumbered by cell at each rebuild: frames go out through state().id
+  if (cp) {
+    if (cp->dt != dt || cp->state.size() != ic.size()) {
+      throw InputError(
+          fmt::format("{}: dt = {} tau and {} disks, but the case gives dt = {} tau and {} disks",
+                      cp_folder->string(), cp->dt, cp->state.size(), dt, ic.size()));
+    }
+    sim.restore(std::move(cp->state), cp->step, cp->reference_x, cp->reference_y);
+  }
 
   core::TrajectoryHeader header;
   header.n_disks = ic.size();
@@ -67,7 +110,7 @@ RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, co
   header.box_height = c.box.height;
   header.walls = c.box.walls == core::Walls::specular;
   header.radius = ic.radius;
-  header.case_toml = c.resolved_toml();
+  header.case_toml = resolved;
   header.law = std::string(contact::law_name(law));
   header.code_version = gb::version;
   header.sigma_cm = c.units.sigma_cm;
@@ -84,22 +127,64 @@ RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, co
   // The observables again as CSV, for a spreadsheet (docs/formats.md).
   core::AtomicFile csv_file(out_dir / "observables.csv");
   std::ofstream csv(csv_file.temp_path());
-  csv << fmt::format("# granbench {}: case {}; reduced units, tau = {:.10g} s\n# units:", gb::version, c.name,
-                     c.units.tau_s());
-  for (std::size_t k = 0; k < n_observables; ++k) {
-    csv << fmt::format(" {}={}", Observables::names[k], Observables::units[k]);
+  if (cp) {
+    // The outputs up to the checkpoint, as they were: frames and observables copied value for value.
+    const auto part_path = *cp_folder / checkpoint_trajectory;
+    const core::TrajectoryReader part(part_path);
+    if (part.n_frames() < cp->frames || part.n_disks() != ic.size()) {
+      throw IoError(fmt::format("{}: {} frames of {} disks, the checkpoint says {} of {}", part_path.string(),
+                                part.n_frames(), part.n_disks(), cp->frames, ic.size()));
+    }
+    for (std::size_t k = 0; k < cp->frames; ++k) {
+      const auto f = part.frame(k);
+      writer.write_frame(f.step, f.time, {f.x, f.y, f.vx, f.vy, f.angle, f.omega});
+    }
+    std::vector<core::Series> series;
+    for (std::size_t k = 0; k < n_observables; ++k) {
+      series.push_back(part.observable(std::string(Observables::names[k])));
+      if (series.back().value.size() < cp->observable_rows ||
+          series.back().step.size() < cp->observable_rows) {
+        throw IoError(fmt::format("{}: observable {} has {} rows, the checkpoint says {}", part_path.string(),
+                                  Observables::names[k], series.back().value.size(), cp->observable_rows));
+      }
+    }
+    std::vector<double> row(n_observables);
+    for (std::size_t r = 0; r < cp->observable_rows; ++r) {
+      for (std::size_t k = 0; k < n_observables; ++k)
+        row[k] = series[k].value[r];
+      writer.write_observables(series[0].step[r], series[0].time[r], row);
+    }
+    std::ifstream csv_part(*cp_folder / checkpoint_observables, std::ios::binary);
+    if (!csv_part || !(csv << csv_part.rdbuf())) {
+      throw IoError(fmt::format("{}: cannot copy into {}", (*cp_folder / checkpoint_observables).string(),
+                                csv_file.temp_path().string()));
+    }
+  } else {
+    csv << fmt::format("# granbench {}: case {}; reduced units, tau = {:.10g} s\n# units:", gb::version,
+                       c.name, c.units.tau_s());
+    for (std::size_t k = 0; k < n_observables; ++k) {
+      csv << fmt::format(" {}={}", Observables::names[k], Observables::units[k]);
+    }
+    csv << "\nstep,time";
+    for (std::size_t k = 0; k < n_observables; ++k)
+      csv << ',' << Observables::names[k];
+    csv << '\n';
   }
-  csv << "\nstep,time";
-  for (std::size_t k = 0; k < n_observables; ++k)
-    csv << ',' << Observables::names[k];
-  csv << '\n';
 
   const auto steps_of = [dt](double interval) {
-    return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : std::int64_t{0};
+    return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(std::min(interval / dt, 1e15)))
+                          : std::int64_t{0};
   };
-  const auto total = static_cast<std::int64_t>(std::ceil(c.run.t_end / dt - 1e-9));
+  const double steps = std::ceil(c.run.t_end / dt - 1e-9);
+  if (!(steps <= 1e15)) {  // also keeps the step count and the intervals below far from int64 overflow
+    throw InputError(
+        fmt::format("{}: run.t_end = {:.6g} tau is {:.3g} steps of dt = {:.6g} tau: more than 1e15",
+                    c.file.string(), c.run.t_end, steps, dt));
+  }
+  const auto total = static_cast<std::int64_t>(steps);
   const std::int64_t observe_every = std::max<std::int64_t>(1, steps_of(c.run.observe_interval));
   const std::int64_t frame_every = steps_of(c.run.frame_interval);
+  const std::int64_t checkpoint_every = steps_of(c.run.checkpoint_interval);
   const auto n = static_cast<std::int64_t>(ic.size());
   const std::int64_t chunk = std::max<std::int64_t>(1, 2'000'000 / std::max<std::int64_t>(n, 1));
 
@@ -147,17 +232,51 @@ RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, co
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   auto last_progress = t0;
-  record(frame_every > 0);
   bool last_recorded = true;
+  const std::int64_t first_step = sim.step();
+  if (cp) {
+    report.E_T_initial = cp->E_T_initial;
+    last_recorded = cp->last_recorded;
+  } else {
+    record(frame_every > 0);
+  }
+  const bool checkpoints_on = checkpoint_every > 0 || c.run.checkpoint_wall_interval > 0.0;
+  auto last_checkpoint = t0;
+  // Everything the next step depends on, and the outputs so far (sim/checkpoint.hpp).
+  const auto checkpoint = [&] {
+    const auto start = clock::now();
+    writer.flush();
+    csv.flush();
+    if (!csv) throw IoError(fmt::format("{}: write failed", csv_file.temp_path().string()));
+    Checkpoint k;
+    k.step = sim.step();
+    k.dt = dt;
+    k.threads = sim.threads();
+    k.case_toml = resolved;
+    k.code_version = gb::version;
+    k.state = sim.state();
+    k.reference_x.assign(sim.neighbors().reference_x(), sim.neighbors().reference_x() + ic.size());
+    k.reference_y.assign(sim.neighbors().reference_y(), sim.neighbors().reference_y() + ic.size());
+    k.frames = writer.frames_written();
+    k.observable_rows = writer.observable_rows();
+    k.last_recorded = last_recorded;
+    k.E_T_initial = report.E_T_initial;
+    write_checkpoint(out_dir, k, writer.temp_path(), csv_file.temp_path());
+    last_checkpoint = clock::now();
+    ++report.checkpoints;
+    report.checkpoint_seconds += std::chrono::duration<double>(last_checkpoint - start).count();
+  };
   while (sim.step() < total) {
     if (control.stop != nullptr && control.stop->load()) {
       report.interrupted = true;
+      if (checkpoints_on) checkpoint();  // before the closing observation below, which a resumed run has not
       break;
     }
     const std::int64_t k = sim.step();
     std::int64_t next = std::min(total, k + chunk);
     next = std::min(next, (k / observe_every + 1) * observe_every);
     if (frame_every > 0) next = std::min(next, (k / frame_every + 1) * frame_every);
+    if (checkpoint_every > 0) next = std::min(next, (k / checkpoint_every + 1) * checkpoint_every);
     sim.advance(next - k);
     const bool at_observe = sim.step() % observe_every == 0;
     const bool at_frame = frame_every > 0 && sim.step() % frame_every == 0;
@@ -168,13 +287,19 @@ RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, co
         std::chrono::duration<double>(now - last_progress).count() >= control.progress_interval_s) {
       last_progress = now;
       const double elapsed = std::chrono::duration<double>(now - t0).count();
-      const double done = static_cast<double>(sim.step());
+      const double done = static_cast<double>(sim.step() - first_step);
       RunProgress p;
       p.time = sim.time();
       p.t_end = c.run.t_end;
       p.particle_steps_per_s = done * static_cast<double>(n) / elapsed;
       p.eta_s = elapsed / done * static_cast<double>(total - sim.step());
       control.progress(p);
+    }
+    if (sim.step() < total &&
+        ((checkpoint_every > 0 && sim.step() % checkpoint_every == 0) ||
+         (c.run.checkpoint_wall_interval > 0.0 &&
+          std::chrono::duration<double>(now - last_checkpoint).count() >= c.run.checkpoint_wall_interval))) {
+      checkpoint();
     }
   }
   if (!last_recorded) record(frame_every > 0);
@@ -183,14 +308,15 @@ RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, co
   csv.close();
   if (!csv) throw IoError(fmt::format("{}: write failed", csv_file.temp_path().string()));
   csv_file.commit();
+  if (!report.interrupted) remove_checkpoints(out_dir);
 
   report.n = ic.size();
   report.dt = dt;
   report.steps = sim.step();
   report.frames = writer.frames_written();
-  report.particle_steps_per_s =
-      report.seconds > 0.0 ? static_cast<double>(report.steps) * static_cast<double>(n) / report.seconds
-                           : 0.0;
+  report.particle_steps_per_s = report.seconds > 0.0 ? static_cast<double>(report.steps - first_step) *
+                                                           static_cast<double>(n) / report.seconds
+                                                     : 0.0;
   return report;
 }
 

@@ -88,6 +88,21 @@ std::size_t Simulation::bytes() const {
   return b;
 }
 
+void Simulation::restore(State state, std::int64_t step, const std::vector<double>& reference_x,
+                         const std::vector<double>& reference_y) {
+  GB_ASSERT(state.size() == state_.size() && reference_x.size() == state.size() &&
+                reference_y.size() == state.size(),
+            "restore: {} disks, {} reference positions, for a simulation of {}", state.size(),
+            reference_x.size(), state_.size());
+  state_ = std::move(state);
+  step_ = step;
+  State at_build = state_;
+  at_build.x = reference_x;
+  at_build.y = reference_y;
+  list_.build(at_build);
+  reserve_foreign();
+}
+
 void Simulation::refresh_forces() {
   state_.pvx = state_.vx;
   state_.pvy = state_.vy;

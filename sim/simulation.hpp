@@ -79,6 +79,14 @@ class Simulation {
   void set_cell_order(bool on);
   bool cell_order() const { return cell_order_; }
 
+  // Continues from a checkpoint (sim/checkpoint.hpp): the state in this simulation's disk order, the step
+  // count, and the neighbour list's reference positions (the positions of its last build, in the same order).
+  // The list is rebuilt from those positions, which gives the very list the checkpointed run held (a build is
+  // a function of the positions alone), so the run continues bit for bit. The forces and predicted velocities
+  // come with the state; nothing is recomputed.
+  void restore(State state, std::int64_t step, const std::vector<double>& reference_x,
+               const std::vector<double>& reference_y);
+
   // Heap bytes held: state, neighbour list, scratch (the memory per disk of docs/performance.md).
   std::size_t bytes() const;
 

@@ -10,3 +10,15 @@ gb_add_test(experiment_tests SOURCES experiment_test.cpp LIBS gb::core fmt::fmt 
   LABELS e2e)
 target_compile_definitions(experiment_tests PRIVATE GB_EXE="$<TARGET_FILE:granbench>")
 add_dependencies(experiment_tests granbench)
+# Checkpoints, resume and killed runs; the same file with GB_HEAVY holds the longer loops (label heavy).
+gb_add_test(checkpoint_tests SOURCES checkpoint_test.cpp LIBS gb::sim gb::core fmt::fmt LABELS e2e)
+target_compile_definitions(checkpoint_tests PRIVATE GB_EXE="$<TARGET_FILE:granbench>")
+add_dependencies(checkpoint_tests granbench)
+gb_add_test(checkpoint_heavy_tests SOURCES checkpoint_test.cpp LIBS gb::sim gb::core fmt::fmt LABELS heavy)
+target_compile_definitions(checkpoint_heavy_tests PRIVATE GB_EXE="$<TARGET_FILE:granbench>" GB_HEAVY=1)
+add_dependencies(checkpoint_heavy_tests granbench)
+# The malformed-input corpus, through app::run_cli in-process; with GB_HEAVY in forked children (label heavy).
+gb_add_test(malformed_tests SOURCES malformed_test.cpp LIBS gb_app LABELS e2e)
+target_compile_definitions(malformed_tests PRIVATE GB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gb_add_test(malformed_heavy_tests SOURCES malformed_test.cpp LIBS gb_app LABELS heavy)
+target_compile_definitions(malformed_heavy_tests PRIVATE GB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GB_HEAVY=1)

@@ -19,6 +19,7 @@ option(GB_BUILD_REPORT "Build the report module and its tests (always with the a
 # CMakeLists.txt with SKIP_UNITY_BUILD_INCLUSION. -DGB_UNITY=OFF for one object per file (quicker rebuilds of one
 # file while editing it).
 option(GB_UNITY "Compile each target as one translation unit" ON)
+option(GB_FUZZ "Build the libFuzzer targets of fuzz/ (clang; make fuzz)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -60,6 +61,9 @@ if(NOT GB_GIT_COMMIT)
   set(GB_GIT_COMMIT "unknown")
 endif()
 
+if(GB_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)  # the libraries' coverage, which guides libFuzzer
+endif()
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(fits)
@@ -73,6 +77,9 @@ if(GB_BUILD_APP OR GB_BUILD_REPORT)
 endif()
 if(GB_BUILD_APP)
   add_subdirectory(app)
+endif()
+if(GB_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(GB_BUILD_TESTS)

@@ -6,7 +6,7 @@ JOBS       ?= $(shell nproc)
 CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 GRANBENCH  := $(BUILD)/app/granbench
 
-.PHONY: all setup configure build build-san run test test-fast test-san test-gate suite baseline bench format clean
+.PHONY: all setup configure build build-san run test test-fast test-san test-gate suite baseline bench fuzz format clean
 
 all: build
 
@@ -60,6 +60,19 @@ bench: build
 	@scripts/bench.sh $(GRANBENCH)
 	$(BUILD)/fits/bench_fits --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 	$(BUILD)/piv/bench_piv --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+# libFuzzer (clang, ASan + UBSan) on the case parser with its [[target]] tables, the initial-conditions CSV reader
+# and the frame readers (frames.json, image frames), FUZZ_SECONDS each, seeded with the bundled cases and
+# fuzz/seeds/. Findings (crash-*, leak-*, timeout-*) land in $(BUILD_FUZZ)/findings/. Not part of `make test`.
+BUILD_FUZZ   ?= build-fuzz
+FUZZ_SECONDS ?= 60
+$(BUILD_FUZZ)/CMakeCache.txt: | setup
+	CC=clang CXX=clang++ cmake -S . -B $(BUILD_FUZZ) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=Debug -DGB_FUZZ=ON \
+	  -DGB_SANITIZE=ON -DGB_BUILD_APP=OFF -DGB_BUILD_REPORT=OFF -DGB_BUILD_BENCH=OFF -DGB_BUILD_TESTS=OFF
+
+fuzz: $(BUILD_FUZZ)/CMakeCache.txt
+	cmake --build $(BUILD_FUZZ) -j $(JOBS) --target fuzz_case fuzz_initial_csv fuzz_frames
+	@scripts/fuzz.sh $(BUILD_FUZZ) $(FUZZ_SECONDS)
 
 format:
 	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i

@@ -72,6 +72,10 @@ void add_run_command(CLI::App& app, int& status) {
     if (r.resumed_from >= 0) fmt::print("\n  resumed from the checkpoint at step {}", r.resumed_from);
     fmt::print("\n  dt = {:.6g} tau, {} steps, {} frames, {:.2f} s, {:.3g} particle-steps/s\n", r.dt, r.steps,
                r.frames, r.seconds, r.particle_steps_per_s);
+    if (r.checkpoints > 0) {
+      fmt::print("  {} checkpoint{} in {}, {:.3f} s\n", r.checkpoints, r.checkpoints > 1 ? "s" : "",
+                 out.string(), r.checkpoint_seconds);
+    }
     if (r.E_T_initial > 0.0) {
       fmt::print("  at t_end: E_T/E0 = {:.4f}, E_R/E0 = {:.4f}\n", r.E_T_final / r.E_T_initial,
                  r.E_R_final / r.E_T_initial);

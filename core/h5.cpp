@@ -91,6 +91,13 @@ Handle open_file(const std::filesystem::path& path) {
   return Handle(id, H5Fclose);
 }
 
+void close_file(Handle& h, const std::filesystem::path& path) {
+  if (H5Fflush(h.get(), H5F_SCOPE_GLOBAL) < 0) {
+    throw IoError(fmt::format("{}: HDF5: cannot write the file (disk full?)", path.string()));
+  }
+  h.reset();
+}
+
 Handle create_group(hid_t loc, const std::string& name) {
   return Handle(check(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), loc,
                       "cannot create group " + name),

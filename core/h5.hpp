@@ -37,6 +37,10 @@ void quiet_errors();
 
 Handle create_file(const std::filesystem::path& path);
 Handle open_file(const std::filesystem::path& path);  // read-only
+// Flushes and closes a file written through `h` (every other handle into it closed first), throwing IoError
+// naming `path` when its data cannot be written (a full disk): HDF5 caches writes, so such an error may show
+// only here, and a file must not be renamed into place after it.
+void close_file(Handle& h, const std::filesystem::path& path);
 Handle create_group(hid_t loc, const std::string& name);
 Handle open_group(hid_t loc, const std::string& name);
 bool exists(hid_t loc, const std::string& path);

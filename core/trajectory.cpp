@@ -113,7 +113,7 @@ void TrajectoryWriter::write_observables(std::int64_t step, double time, std::sp
 
 void TrajectoryWriter::flush() {
   if (H5Fflush(h5_.get(), H5F_SCOPE_GLOBAL) < 0) {
-    throw IoError(fmt::format("{}: cannot flush", file_.temp_path().string()));
+    throw IoError(fmt::format("{}: HDF5: cannot write the file (disk full?)", file_.temp_path().string()));
   }
 }
 
@@ -127,10 +127,7 @@ void TrajectoryWriter::finish(bool complete) {
   parameters_.reset();
   observables_.reset();
   particles_.reset();
-  if (H5Fflush(h5_.get(), H5F_SCOPE_GLOBAL) < 0) {
-    throw IoError(fmt::format("{}: cannot flush", file_.temp_path().string()));
-  }
-  h5_.reset();
+  h5::close_file(h5_, file_.temp_path());
   file_.commit();
 }
 

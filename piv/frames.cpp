@@ -370,7 +370,17 @@ FrameSink::FrameSink(const fs::path& target, SinkKind kind, int width, int heigh
   }
 }
 
-FrameSink::~FrameSink() = default;
+FrameSink::~FrameSink() {
+  // Unwinding before finish() (a write failed, a full disk): a PNG folder's frames are written in place, so
+  // the ones written (and the one that failed) are removed; the other sinks' temporary files go with their
+  // Impl.
+  if (impl_ && !impl_->finished && impl_->kind == SinkKind::png_folder) {
+    for (std::size_t k = 0; k <= impl_->frames; ++k) {
+      std::error_code ec;
+      fs::remove(impl_->target / fmt::format("frame_{:06d}.png", k), ec);
+    }
+  }
+}
 
 void FrameSink::write(const cv::Mat& frame, double time_s) {
   Impl& s = *impl_;
@@ -397,7 +407,6 @@ void FrameSink::write(const cv::Mat& frame, double time_s) {
 void FrameSink::finish() {
   Impl& s = *impl_;
   if (s.finished) return;
-  s.finished = true;
   switch (s.kind) {
     case SinkKind::png_folder:
       core::write_text_atomically(s.target / "frames.json", info_to_json(s.info).dump(2) + "\n");
@@ -418,11 +427,12 @@ void FrameSink::finish() {
       h5::write_dataset(s.file.get(), "time", s.info.times_s, std::span<const hsize_t>(&n, 1));
       h5::write_attribute(s.file.get(), "unit_time", std::string("s"));
       s.stack = h5::Appendable();
-      s.file.reset();
+      h5::close_file(s.file, s.atomic->temp_path());
       s.atomic->commit();
       break;
     }
   }
+  s.finished = true;  // only now: a finish that threw leaves the sink to remove what it wrote
 }
 
 std::string FrameSink::codec() const {

@@ -270,7 +270,7 @@ PivRunSummary run_piv(const fs::path& frames, const fs::path& out, const PivRunO
   m_ds = h5::Appendable();
   f_ds = h5::Appendable();
   fields.reset();
-  h.reset();
+  h5::close_file(h, file.temp_path());
   file.commit();
 
   PivRunSummary s;

@@ -211,18 +211,66 @@ TEST_F(CheckpointTest, AFullDiskFailsTheRunWithExitTwoAndRemovesItsTemporaries) 
   for (const rlim_t limit : {rlim_t{1000}, rlim_t{60000}}) {
     SCOPED_TRACE(limit);
     const auto out = dir_ / fmt::format("full{}", limit);
-    const auto log = (dir_ / "log.txt").string();
+    std::string text;
     const int status = run_with_file_limit(
         GB_EXE,
         {"run", case_file.string(), "--out", out.string(), "--quiet", "--set", "run.checkpoint_interval=400"},
-        limit, log);
-    const auto text = slurp(log);
+        limit, text);
     EXPECT_EQ(status, 2) << text;
     EXPECT_NE(text.find("granbench: error: "), std::string::npos) << text;
     EXPECT_NE(text.find(out.string()), std::string::npos) << "the message names the file: " << text;
     EXPECT_EQ(leftovers(out), std::vector<std::string>{});
     EXPECT_FALSE(fs::exists(out / "trajectory.h5"));
     EXPECT_FALSE(fs::exists(out / "observables.csv"));
+  }
+  // The other writers, each on inputs made without the limit: render (frames), piv (piv.h5, energy.csv),
+  // detect (initial.csv, detect.json), score (scorecard.json).
+  const auto run_dir = dir_ / "whole";
+  auto r = granbench(quoted("run", case_file.string(), "--out", run_dir.string(), "--quiet"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto frames = dir_ / "frames";
+  r = granbench(quoted("render", (run_dir / "trajectory.h5").string(), "--out", frames.string(), "--size",
+                       "400x200", "--px-per-cm", "4", "--max-frames", "8"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  struct Writer {
+    std::vector<std::string> args;
+    fs::path out;  // the folder that must hold no file afterwards
+    rlim_t limit;
+  };
+  const auto o = [&](const char* name) { return dir_ / "limited" / name; };
+  const Writer writers[] = {
+      {{"render", (run_dir / "trajectory.h5").string(), "--out", o("render").string(), "--size", "400x200",
+        "--px-per-cm", "4", "--max-frames", "8"},
+       o("render"),
+       60},
+      {{"render", (run_dir / "trajectory.h5").string(), "--out", (o("render_h5") / "frames.h5").string(),
+        "--size", "400x200", "--px-per-cm", "4", "--max-frames", "8"},
+       o("render_h5"),
+       20000},
+      {{"piv", frames.string(), "--out", (o("piv") / "piv.h5").string()}, o("piv"), 3000},
+      {{"detect", frames.string(), "--out", (o("detect") / "initial.csv").string(), "--report",
+        (o("detect") / "detect.json").string()},
+       o("detect"),
+       100},
+      {{"score", run_dir.string()}, {}, 100},
+  };
+  for (const auto& w : writers) {
+    SCOPED_TRACE(w.args[0] + " " + w.out.string());
+    std::string text;
+    const int status = run_with_file_limit(GB_EXE, w.args, w.limit, text);
+    EXPECT_EQ(status, 2) << text;
+    EXPECT_NE(text.find("granbench: error: "), std::string::npos) << text;
+    const auto folder = w.out.empty() ? run_dir : w.out;
+    if (fs::exists(folder)) {
+      for (const auto& e : fs::recursive_directory_iterator(folder)) {
+        const auto name = e.path().filename().string();
+        EXPECT_EQ(name.find(".tmp-"), std::string::npos) << e.path();
+        if (!w.out.empty()) {
+          EXPECT_TRUE(e.is_directory()) << "left " << e.path();
+        }
+      }
+    }
+    EXPECT_FALSE(fs::exists(run_dir / "scorecard.json"));
   }
 }
 

@@ -36,27 +36,36 @@ inline pid_t spawn_quiet(const std::string& exe, const std::vector<std::string>&
 }
 
 // Runs `exe args...` with files limited to `max_bytes` (RLIMIT_FSIZE) and SIGXFSZ ignored, so that a write
-// past the limit fails with EFBIG as on a full disk; stdout and stderr go to `log`. Returns the exit status
-// (-1 when killed by a signal).
+// past the limit fails with EFBIG as on a full disk. stdout and stderr go through a pipe (a file would be
+// limited too) into `output`. Returns the exit status (-1 when killed by a signal).
 inline int run_with_file_limit(const std::string& exe, const std::vector<std::string>& args, rlim_t max_bytes,
-                               const std::string& log) {
+                               std::string& output) {
   std::vector<std::string> all{exe};
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : all)
     argv.push_back(a.data());
   argv.push_back(nullptr);
+  int fds[2];
+  if (::pipe(fds) != 0) return -1;
   const pid_t pid = ::fork();
   if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
+    ::dup2(fds[1], 1);
+    ::dup2(fds[1], 2);
+    ::close(fds[0]);
+    ::close(fds[1]);
     ::signal(SIGXFSZ, SIG_IGN);
     const rlimit limit{max_bytes, max_bytes};
     ::setrlimit(RLIMIT_FSIZE, &limit);
     ::execv(exe.c_str(), argv.data());
     ::_exit(127);
   }
+  ::close(fds[1]);
+  output.clear();
+  char buf[4096];
+  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) > 0;)
+    output.append(buf, static_cast<std::size_t>(n));
+  ::close(fds[0]);
   int status = 0;
   ::waitpid(pid, &status, 0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;

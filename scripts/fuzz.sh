@@ -21,8 +21,8 @@ for fuzzer in fuzz_case fuzz_initial_csv fuzz_frames; do
   "$build/fuzz/$fuzzer" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -artifact_prefix="$build/findings/$fuzzer-" "$corpus" >"$log" 2>&1
   status=$?
-  runs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$')
-  [ -z "$runs" ] && runs=$(grep -o '#[0-9]*' "$log" | tail -1 | tr -d '#')
+  runs=$(grep -o 'Done [0-9]* runs' "$log" | tail -1 | grep -o '[0-9][0-9]*')
+  [ -z "$runs" ] && runs=$(grep -o '^#[0-9]*' "$log" | tail -1 | tr -d '#')
   artifacts=$(ls "$build/findings" | grep -c "^$fuzzer-" || true)
   echo "$fuzzer: $runs executions in ${seconds} s, exit $status, $artifacts finding(s) (log: $log)"
   [ "$status" -ne 0 ] || [ "$artifacts" -ne 0 ] && found=1

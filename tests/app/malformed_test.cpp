@@ -50,7 +50,7 @@ void spit(const fs::path& p, const std::string& text) {
 
 // granbench ARGS in this process (app::run_cli), stdout and stderr to `log`: a crash or a hang is this test's
 // (a crash ends it, a hang meets CTest's timeout). The heavy variant forks instead.
-Outcome run_in_process(const std::vector<std::string>& args, const fs::path& log) {
+[[maybe_unused]] Outcome run_in_process(const std::vector<std::string>& args, const fs::path& log) {
   std::fflush(nullptr);
   const int saved_out = ::dup(1), saved_err = ::dup(2);
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);

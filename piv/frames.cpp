@@ -104,8 +104,11 @@ class FolderSource final : public FrameSource {
     path_ = dir;
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
-      if (e.is_regular_file() && is_image_extension(e.path().extension().string()))
-        files_.push_back(e.path());
+      if (!is_image_extension(e.path().extension().string())) continue;
+      if (!e.is_regular_file()) {
+        throw InputError(fmt::format("{}: not a file: expected an image frame", e.path().string()));
+      }
+      files_.push_back(e.path());
     }
     if (ec) throw IoError(fmt::format("{}: cannot list the folder: {}", dir.string(), ec.message()));
     if (files_.empty()) {
@@ -115,7 +118,13 @@ class FolderSource final : public FrameSource {
     std::sort(files_.begin(), files_.end(), [](const fs::path& a, const fs::path& b) {
       return natural_less(a.filename().string(), b.filename().string());
     });
-    if (fs::exists(dir / "frames.json")) info_ = info_from_json(dir / "frames.json");
+    if (fs::exists(dir / "frames.json")) {
+      info_ = info_from_json(dir / "frames.json");
+      if (!info_.times_s.empty() && info_.times_s.size() != files_.size()) {
+        throw InputError(fmt::format("{}: times_s holds {} times for the folder's {} frames",
+                                     (dir / "frames.json").string(), info_.times_s.size(), files_.size()));
+      }
+    }
   }
   std::size_t size() const override { return files_.size(); }
   void read(std::size_t k, cv::Mat& out) override {
@@ -361,7 +370,17 @@ FrameSink::FrameSink(const fs::path& target, SinkKind kind, int width, int heigh
   }
 }
 
-FrameSink::~FrameSink() = default;
+FrameSink::~FrameSink() {
+  // Unwinding before finish() (a write failed, a full disk): a PNG folder's frames are written in place, so
+  // the ones written (and the one that failed) are removed; the other sinks' temporary files go with their
+  // Impl.
+  if (impl_ && !impl_->finished && impl_->kind == SinkKind::png_folder) {
+    for (std::size_t k = 0; k <= impl_->frames; ++k) {
+      std::error_code ec;
+      fs::remove(impl_->target / fmt::format("frame_{:06d}.png", k), ec);
+    }
+  }
+}
 
 void FrameSink::write(const cv::Mat& frame, double time_s) {
   Impl& s = *impl_;
@@ -388,7 +407,6 @@ void FrameSink::write(const cv::Mat& frame, double time_s) {
 void FrameSink::finish() {
   Impl& s = *impl_;
   if (s.finished) return;
-  s.finished = true;
   switch (s.kind) {
     case SinkKind::png_folder:
       core::write_text_atomically(s.target / "frames.json", info_to_json(s.info).dump(2) + "\n");
@@ -409,11 +427,12 @@ void FrameSink::finish() {
       h5::write_dataset(s.file.get(), "time", s.info.times_s, std::span<const hsize_t>(&n, 1));
       h5::write_attribute(s.file.get(), "unit_time", std::string("s"));
       s.stack = h5::Appendable();
-      s.file.reset();
+      h5::close_file(s.file, s.atomic->temp_path());
       s.atomic->commit();
       break;
     }
   }
+  s.finished = true;  // only now: a finish that threw leaves the sink to remove what it wrote
 }
 
 std::string FrameSink::codec() const {

@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
+#include <sstream>
 
 #include "compare/scorecard.hpp"
 #include "core/atomic_file.hpp"
@@ -68,7 +70,17 @@ ApparatusFilm apparatus_film(const core::Case& experiment, const fs::path& out_d
                                  app.file.string(), experiment.file.string()));
   }
   const std::string resolved = app.resolved_toml();
-  const std::string key = compare::fingerprint(resolved + "\n" + gb::version);
+  // The film depends on the apparatus case and on the code that runs and renders it: keyed by both, the code
+  // by the executable's bytes, so that a rebuilt simulator never reuses a film of the one before.
+  std::string executable_hash;
+  if (!control.executable.empty()) {
+    std::ifstream in(control.executable, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    executable_hash = compare::fingerprint(bytes.str());
+  }
+  const std::string key =
+      compare::fingerprint(fmt::format("{}\n{}\n{}", resolved, gb::version, executable_hash));
   const fs::path cache =
       control.film_cache.empty() ? fs::absolute(out_dir).parent_path() / "films" : control.film_cache;
   ApparatusFilm f;

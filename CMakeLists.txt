@@ -11,6 +11,7 @@ option(GB_BUILD_APP "Build the granbench command" ON)
 option(GB_WERROR "Treat warnings as errors" ${GB_TOP_LEVEL})
 option(GB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GB_BUILD_BENCH "Build the micro-benchmarks (make bench)" ON)
+option(GB_HEAVY_TESTS "Build the heavy test suites (label heavy: make test-heavy)" OFF)
 option(GB_BUILD_REPORT "Build the report module and its tests (always with the app)" ON)
 # Unity build: each target's sources compiled as one translation unit, so that the headers (fmt, CLI11,
 # nlohmann/json, Eigen, OpenCV, GoogleTest) and their inline functions are parsed and optimised once per target

@@ -6,7 +6,7 @@ JOBS       ?= $(shell nproc)
 CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 GRANBENCH  := $(BUILD)/app/granbench
 
-.PHONY: all setup configure build build-san run test test-fast test-san test-gate suite baseline bench bench-experiments fuzz format clean
+.PHONY: all setup configure build build-san run test test-fast test-san test-heavy test-gate suite baseline bench bench-experiments setup-fuzz fuzz format clean
 
 all: build
 
@@ -39,8 +39,18 @@ $(BUILD_SAN)/CMakeCache.txt: | setup
 build-san: setup $(BUILD_SAN)/CMakeCache.txt
 	cmake --build $(BUILD_SAN) -j $(JOBS)
 
+# The four detection tests on whole 1200 x 1200 films take 40 s under the sanitizers; they run in the release
+# build, and detect's smaller tests cover the same code under the sanitizers.
+SAN_SKIP := ^(DetectImpact\.TheFirstFrameInWhichTheClustersTouch|Detect\.(EveryDiskFoundCentresAndVelocitiesOfAKnownState|NoiseAndUnevenLightDegradeGracefully|TouchingClustersOnTheWorstFilmAndTheirReport))$$
 test-san: build-san
-	cd $(BUILD_SAN) && ctest --output-on-failure -j $(JOBS) -L unit
+	cd $(BUILD_SAN) && ctest --output-on-failure -j $(JOBS) -L unit -E '$(SAN_SKIP)'
+
+# The heavy suites (label heavy: longer kill/resume loops, the malformed corpus in forked children, detection on
+# the worst film): minutes, not part of `make test`.
+test-heavy: setup
+	cmake -S . -B $(BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=Release -DGB_HEAVY_TESTS=ON
+	cmake --build $(BUILD) -j $(JOBS)
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L heavy
 
 # One thread per case, so that the values are bit-identical to the committed baseline's on any machine.
 GATE_FLAGS := --variant ci --threads 1 --baseline cases/baseline-ci.json
@@ -72,11 +82,14 @@ bench-experiments: build
 # fuzz/seeds/. Findings (crash-*, leak-*, timeout-*) land in $(BUILD_FUZZ)/findings/. Not part of `make test`.
 BUILD_FUZZ   ?= build-fuzz
 FUZZ_SECONDS ?= 60
-$(BUILD_FUZZ)/CMakeCache.txt: | setup
+$(BUILD_FUZZ)/CMakeCache.txt: | setup-fuzz
 	CC=clang CXX=clang++ cmake -S . -B $(BUILD_FUZZ) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=Debug -DGB_FUZZ=ON \
 	  -DGB_SANITIZE=ON -DGB_BUILD_APP=OFF -DGB_BUILD_REPORT=OFF -DGB_BUILD_BENCH=OFF -DGB_BUILD_TESTS=OFF
 
-fuzz: $(BUILD_FUZZ)/CMakeCache.txt
+setup-fuzz:
+	@scripts/setup.sh fuzz
+
+fuzz: setup-fuzz $(BUILD_FUZZ)/CMakeCache.txt
 	cmake --build $(BUILD_FUZZ) -j $(JOBS) --target fuzz_case fuzz_initial_csv fuzz_frames
 	@scripts/fuzz.sh $(BUILD_FUZZ) $(FUZZ_SECONDS)
 

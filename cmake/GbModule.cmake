@@ -42,9 +42,9 @@ function(gb_add_test name)
     target_precompile_headers(${name} PRIVATE <gtest/gtest.h> <gmock/gmock.h>)
   endif()
   if(CMAKE_BUILD_TYPE STREQUAL "Release")
-    # The test bodies (GoogleTest macros, setup) gain nothing from -O3 and take twice as long to compile with
-    # it; the code under test is the libraries', built -O3.
-    target_compile_options(${name} PRIVATE -O1)
+    # The test bodies (GoogleTest macros, setup) gain nothing from optimisation and take twice as long to compile
+    # with -O3; the code under test is the libraries', built -O3.
+    target_compile_options(${name} PRIVATE -O0)
   endif()
   gb_warnings(${name})
   gb_sanitize(${name})

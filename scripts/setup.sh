@@ -9,6 +9,10 @@ packages=(
   libopencv-dev libgsl-dev gnuplot-nox python3-h5py python3-numpy
   chromium tidy  # the report's browser test and HTML check (tests/report/report_cli_test.cpp)
 )
+# `scripts/setup.sh fuzz` (what `make fuzz` runs) adds clang and its libFuzzer runtime.
+if [[ "${1:-}" == "fuzz" ]]; then
+  packages+=(clang libclang-rt-14-dev)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

@@ -25,10 +25,7 @@ core::InitialConditions initial_conditions(const core::Case& c, SceneReport* rep
   if (c.initial.source == core::InitialSource::csv) {
     ic = core::read_initial_csv(c.initial.csv_file, c.units);
     where = c.initial.csv_file.string();
-    if (report != nullptr) {
-      report->n = ic.size();
-      report->smallest_gap = smallest_gap(ic);
-    }
+    if (report != nullptr) report->n = ic.size();
   } else if (c.initial.source == core::InitialSource::film) {
     throw InputError(
         fmt::format("{}: an experiment case: its initial state is measured on its film, so it runs "
@@ -40,6 +37,8 @@ core::InitialConditions initial_conditions(const core::Case& c, SceneReport* rep
     ic = generate_clusters(c.initial.clusters, c.box, report);
   }
   check_initial(ic, c.box, c.initial.max_overlap, where);
+  if (c.initial.source == core::InitialSource::csv && report != nullptr)
+    report->smallest_gap = smallest_gap(ic);
   return ic;
 }
 

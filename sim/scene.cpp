@@ -339,7 +339,12 @@ void check_initial(const core::InitialConditions& ic, const core::BoxSpec& box, 
   }
   const State s = State::from_initial(ic);
   NeighborList list(0.0);
-  list.build(s);
+  try {
+    list.build(s);
+  } catch (const NumericalError& e) {
+    // Disks too far apart for the cell grid (or not finite): the initial state is input, so exit 2.
+    throw InputError(fmt::format("{}: {}", where, e.what()));
+  }
   for (std::size_t i = 0; i < s.size(); ++i) {
     for (auto k = list.start()[i]; k < list.start()[i + 1]; ++k) {
       const auto j = list.neighbors()[k];

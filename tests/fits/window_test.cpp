@@ -37,6 +37,26 @@ TEST(LocalSlopes, OfAnExactPowerLawEqualTheExponent) {
     EXPECT_NEAR(s, -2.3, 1e-12);
 }
 
+TEST(LocalSlopes, OfADenselySampledLawFromTheirPrefixSums) {
+  // A simulation observed uniformly in t: 50,000 points over [1e-3, 10], so a 0.2-decade stencil holds up to
+  // ~17,000 of them (the prefix-sum path, past 256 points): every slope of t^-1.7 is -1.7.
+  std::vector<double> x, y;
+  for (int i = 1; i <= 50000; ++i) {
+    const double t = 10.0 * i / 50000.0;
+    if (t < 1e-3) continue;
+    x.push_back(t);
+    y.push_back(std::pow(t, -1.7));
+  }
+  const LocalSlopes s = local_slopes(x, y, 0.2, 300);
+  std::size_t checked = 0;
+  for (std::size_t k = 0; k < s.slope.size(); ++k) {
+    if (!std::isfinite(s.slope[k])) continue;
+    EXPECT_NEAR(s.slope[k], -1.7, 1e-9) << "node " << k;
+    ++checked;
+  }
+  EXPECT_GT(checked, 250u);
+}
+
 TEST(LocalSlopes, ANodeWithFewerThanThreePointsHasNoSlope) {
   const std::vector<double> x = {1, 1.1, 1.2, 100, 1000};
   const std::vector<double> y = {1, 1, 1, 1, 1};

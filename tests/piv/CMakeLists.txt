@@ -4,8 +4,10 @@ gb_add_test(piv_tests
   SOURCES piv_test.cpp detect_test.cpp
   LIBS gb::piv gb::core ${OpenCV_LIBS} nlohmann_json::nlohmann_json fmt::fmt)
 # Detection on the paper's camera with the worst film (1200 x 1200 px frames): ~1 s per test.
-gb_add_test(piv_detect_film_tests SOURCES detect_film_test.cpp LIBS gb::piv gb::core ${OpenCV_LIBS} fmt::fmt
-            LABELS heavy)
+if(GB_HEAVY_TESTS)
+  gb_add_test(piv_detect_film_tests SOURCES detect_film_test.cpp LIBS gb::piv gb::core ${OpenCV_LIBS} fmt::fmt
+              LABELS heavy)
+endif()
 # End-to-end tests of the command, when it is built.
 if(TARGET granbench)
   gb_add_test(piv_cli_tests SOURCES cli_test.cpp LIBS gb::core fmt::fmt LABELS e2e)

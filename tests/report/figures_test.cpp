@@ -5,6 +5,8 @@
 // valid PNG.
 #include "report/figures.hpp"
 
+#include "report/experiments_decay.hpp"
+
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -264,6 +266,64 @@ TEST(ReportFigures, TheExperimentsSigmaIsTheFilmsMeanAndSdAndTheModelsBand) {
     EXPECT_NEAR(r[3], 0.1, 1e-9);
     EXPECT_NEAR(r[4], 0.5, 1e-9);
   }
+}
+
+TEST(ReportFigures, TheExperimentsDecayIsShiftedByEachMembersTjam) {
+  // E_T/E0 = 1 until each curve's t_jam, then constant: films 0.2 and 0.4 (t_jam 0.05 s, to 1 s and 2 s since the
+  // impact), models 0.1 and 0.5 (t_jam 0.01 and 0.02 s, to 1 s). Against t - t_jam the films' mean is 0.3 with sd
+  // 0.2/sqrt2 and the band [0.1, 0.5] from the first grid point (10 ms) on; unshifted, the films would still be at
+  // 1 there. The common end is the first film's 1 - 0.05 = 0.95 s.
+  std::vector<ExperimentSigma> curves(2);
+  const double film[2] = {0.2, 0.4}, model[2] = {0.1, 0.5}, film_end[2] = {1.0, 2.0},
+               model_tjam[2] = {0.01, 0.02};
+  compare::CaseScore group;
+  group.name = "experiments";
+  group.members = {"exp1", "exp2"};
+  compare::TargetScore film_fit, model_fit;
+  film_fit.target.metric = model_fit.target.metric = "late_decay_gamma_joint";
+  film_fit.target.side = "experiment";
+  model_fit.target.side = "model";
+  film_fit.score.measured.value = 1.7;
+  film_fit.score.measured.uncertainty = 0.1;
+  model_fit.score.measured.value = 1.4;
+  model_fit.score.measured.uncertainty = 0.2;
+  for (int k = 0; k < 2; ++k) {
+    auto& c = curves[static_cast<std::size_t>(k)];
+    c.case_name = fmt::format("exp{}", k + 1);
+    for (double t = 0.001; t <= film_end[k] + 1e-12; t += 0.001) {
+      c.t_film.push_back(t);
+      c.sigma_film.push_back(t > 0.05 ? 1.0 - film[k] : 0.0);
+      if (t <= 1.0 + 1e-12) {
+        c.t_model.push_back(t);
+        c.sigma_model.push_back(t > model_tjam[k] ? 1.0 - model[k] : 0.0);
+      }
+    }
+    film_fit.score.measured.details["t_jam_" + c.case_name] = 0.05;
+    film_fit.score.measured.details["window_lo_" + c.case_name] = 0.4;
+    model_fit.score.measured.details["t_jam_" + c.case_name] = model_tjam[k];
+    model_fit.score.measured.details["window_lo_" + c.case_name] = 0.5;
+  }
+  group.targets = {film_fit, model_fit};
+  const auto dir = fresh_dir("experiments_decay");
+  const auto f = write_experiments_decay_figure(curves, group, dir, "suite");
+  ASSERT_TRUE(f.has_value());
+  EXPECT_THAT(f->caption, HasSubstr("film γ = 1.70 ± 0.10, model γ = 1.40 ± 0.20"));
+  std::string header;
+  const auto rows = read_csv(dir / "suite" / "experiments_decay_mean.csv", &header);
+  EXPECT_EQ(header, "t_minus_t_jam_s,E_T_film_mean,E_T_film_sd,E_T_model_min,E_T_model_max");
+  ASSERT_FALSE(rows.empty());
+  EXPECT_NEAR(rows.front()[0], 0.01, 1e-9);
+  EXPECT_LE(rows.back()[0], 0.95 + 1e-9);
+  EXPECT_GT(rows.back()[0], 0.95 / std::pow(10.0, 0.05) - 1e-9);
+  for (const auto& r : rows) {
+    EXPECT_NEAR(r[1], 0.3, 1e-9) << r[0];
+    EXPECT_NEAR(r[2], 0.2 / std::sqrt(2.0), 1e-9) << r[0];
+    EXPECT_NEAR(r[3], 0.1, 1e-9) << r[0];
+    EXPECT_NEAR(r[4], 0.5, 1e-9) << r[0];
+  }
+  // Without the model's joint fit there is nothing to draw.
+  group.targets.pop_back();
+  EXPECT_FALSE(write_experiments_decay_figure(curves, group, dir, "suite").has_value());
 }
 
 TEST(ReportFigures, GnuplotDrawsEveryScriptIntoAValidPngOfItsSize) {

@@ -30,11 +30,12 @@ test: test-fast test-san test-gate
 test-fast: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE 'bench|heavy'
 
-# The sanitizer build holds the libraries and their unit tests; the command, the report page and the benchmarks
-# are tested in the release build only, so that `make test` stays within 10 minutes on 2 cores.
+# The sanitizer build holds the libraries and their unit tests; the command, the report page, compare/ (plain
+# arithmetic on vectors, the slowest to build under the sanitizers) and the benchmarks are tested in the release
+# build only, so that `make test` stays within 10 minutes on 2 cores.
 $(BUILD_SAN)/CMakeCache.txt: | setup
 	cmake -S . -B $(BUILD_SAN) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=Debug -DGB_SANITIZE=ON -DGB_BUILD_APP=OFF \
-	  -DGB_BUILD_REPORT=OFF -DGB_BUILD_BENCH=OFF
+	  -DGB_BUILD_REPORT=OFF -DGB_BUILD_BENCH=OFF -DGB_BUILD_COMPARE=OFF
 
 build-san: setup $(BUILD_SAN)/CMakeCache.txt
 	cmake --build $(BUILD_SAN) -j $(JOBS)

@@ -1,11 +1,10 @@
 # SPDX-License-Identifier: MIT
 # Tests of gb::fits (GoogleTest, label unit). GSL is linked for the seeded synthetic inputs.
-gb_add_test(fits_bootstrap_test SOURCES bootstrap_test.cpp LIBS gb::fits GSL::gsl)
-gb_add_test(fits_power_law_test SOURCES power_law_test.cpp LIBS gb::fits GSL::gsl)
-gb_add_test(fits_regime_test SOURCES regime_test.cpp LIBS gb::fits GSL::gsl)
-gb_add_test(fits_series_csv_test SOURCES series_csv_test.cpp LIBS gb::fits)
-gb_add_test(fits_tail_test SOURCES tail_test.cpp LIBS gb::fits GSL::gsl)
-gb_add_test(fits_window_test SOURCES window_test.cpp LIBS gb::fits GSL::gsl)
+# One executable: GoogleTest's headers are then compiled once for the six files (a unity build with a
+# precompiled header), not six times.
+gb_add_test(fits_tests
+  SOURCES bootstrap_test.cpp power_law_test.cpp regime_test.cpp series_csv_test.cpp tail_test.cpp window_test.cpp
+  LIBS gb::fits GSL::gsl)
 
 # End-to-end tests of `granbench fit`, when the command is built.
 if(TARGET granbench)

@@ -182,16 +182,11 @@ void add_compare_commands(CLI::App& app, int& status, int argc, char** argv) {
         if (!a->case_file.empty()) throw InputError("score: --group and --case: give one");
         const core::Group g = core::load_group(a->group_file, a->variant);
         compare::check_targets(g);
-        std::vector<compare::RunData> members;
-        for (const auto& m : g.members)
-          members.push_back(compare::load_run(std::filesystem::path(a->run_dir) / m));
-        const auto dir = std::filesystem::path(a->run_dir) / g.name;
         compare::Scorecard card;
         card.provenance = compare::make_provenance(command);
-        card.cases.push_back(compare::score_group(g, std::move(members), dir));
-        std::filesystem::create_directories(dir);
-        compare::write_scorecard(dir / "scorecard.json", card);
-        fmt::print("{}scorecard: {}\n", compare::format_table(card), (dir / "scorecard.json").string());
+        card.cases.push_back(pipeline::score_group_folders(g, a->run_dir, command));
+        const auto file = std::filesystem::path(a->run_dir) / g.name / "scorecard.json";
+        fmt::print("{}scorecard: {}\n", compare::format_table(card), file.string());
         status = gate_status(card);
         return;
       }

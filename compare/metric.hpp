@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,6 +23,18 @@
 namespace gb::compare {
 
 inline constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+// The sample standard deviation (n - 1 in the denominator) of at least two values.
+inline double sample_sd(std::span<const double> v) {
+  double mean = 0.0;
+  for (double x : v)
+    mean += x;
+  mean /= static_cast<double>(v.size());
+  double ss = 0.0;
+  for (double x : v)
+    ss += (x - mean) * (x - mean);
+  return std::sqrt(ss / static_cast<double>(v.size() - 1));
+}
 
 // What a metric returns. The value and its uncertainty are in the target's units (core::TargetSpec::units:
 // s or tau for times; most metrics are dimensionless).

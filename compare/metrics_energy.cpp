@@ -854,16 +854,7 @@ MetricValue late_decay_gamma_joint(const RunData& group, const MetricArgs& args)
       ensemble.push_back(joint_gamma(ptrs));
     }
   }
-  double ens_sd = 0.0;
-  if (ensemble.size() > 1) {
-    double m = 0.0;
-    for (double g : ensemble)
-      m += g;
-    m /= static_cast<double>(ensemble.size());
-    for (double g : ensemble)
-      ens_sd += (g - m) * (g - m);
-    ens_sd = std::sqrt(ens_sd / static_cast<double>(ensemble.size() - 1));
-  }
+  const double ens_sd = ensemble.size() > 1 ? sample_sd(ensemble) : 0.0;
   v.uncertainty = std::hypot(jack, ens_sd);
   v.uncertainty_method = fmt::format(
       "one log-log least-squares slope over the {} members' regime II (a prefactor each, 20 log bins per "

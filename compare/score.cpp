@@ -88,14 +88,7 @@ namespace {
 
 // The standard deviation of the first k values, k >= 2.
 double prefix_sd(const std::vector<double>& v, std::size_t k) {
-  double mean = 0.0;
-  for (std::size_t i = 0; i < k; ++i)
-    mean += v[i];
-  mean /= static_cast<double>(k);
-  double ss = 0.0;
-  for (std::size_t i = 0; i < k; ++i)
-    ss += (v[i] - mean) * (v[i] - mean);
-  return std::sqrt(ss / static_cast<double>(k - 1));
+  return sample_sd(std::span<const double>(v).first(k));
 }
 
 // The ensemble size from which the spread has settled: the smallest k such that the standard deviation of the
@@ -148,14 +141,7 @@ Score evaluate_in_case(const core::TargetSpec& target, const RunData& run) {
     if (m.status != Status::error && std::isfinite(m.measured.value)) values.push_back(m.measured.value);
   }
   if (values.size() < 2) return s;
-  double mean = 0.0;
-  for (double v : values)
-    mean += v;
-  mean /= static_cast<double>(values.size());
-  double ss = 0.0;
-  for (double v : values)
-    ss += (v - mean) * (v - mean);
-  const double sd = std::sqrt(ss / static_cast<double>(values.size() - 1));
+  const double sd = sample_sd(values);
   MetricValue mv = s.measured;
   mv.uncertainty = std::hypot(mv.uncertainty, sd);
   mv.uncertainty_method += fmt::format(

@@ -769,17 +769,29 @@ void apply_variant_and_overrides(toml::table& root, const std::string& file, con
   }
 }
 
+toml::table parse_toml(std::string_view text, const std::string& file) {
+  try {
+    return toml::parse(text, file);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}:{}: not valid TOML: {}", file, e.source().begin.line, e.description()));
+  }
+}
+
+// The whole file; IoError "<file>: cannot open <what>".
+std::string read_text(const std::filesystem::path& file, std::string_view what) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw IoError(fmt::format("{}: cannot open {}", file.string(), what));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 }  // namespace
 
 Case parse_case(std::string_view text, const std::filesystem::path& file_for_messages,
                 const CaseOptions& options) {
   const std::string file = file_for_messages.string();
-  toml::table root;
-  try {
-    root = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}:{}: not valid TOML: {}", file, e.source().begin.line, e.description()));
-  }
+  toml::table root = parse_toml(text, file);
   Case c;
   c.file = file_for_messages;
   apply_variant_and_overrides(root, file, options, c);
@@ -890,22 +902,13 @@ Case parse_case(std::string_view text, const std::filesystem::path& file_for_mes
 }
 
 Case load_case(const std::filesystem::path& file, const CaseOptions& options) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw IoError(fmt::format("{}: cannot open case file", file.string()));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_case(text.str(), file, options);
+  return parse_case(read_text(file, "case file"), file, options);
 }
 
 Group parse_group(std::string_view text, const std::filesystem::path& file_for_messages,
                   const std::string& variant) {
   const std::string file = file_for_messages.string();
-  toml::table root;
-  try {
-    root = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}:{}: not valid TOML: {}", file, e.source().begin.line, e.description()));
-  }
+  toml::table root = parse_toml(text, file);
   Group g;
   g.file = file_for_messages;
   g.variant = variant;
@@ -942,11 +945,7 @@ Group parse_group(std::string_view text, const std::filesystem::path& file_for_m
 }
 
 Group load_group(const std::filesystem::path& file, const std::string& variant) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw IoError(fmt::format("{}: cannot open group file", file.string()));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_group(text.str(), file, variant);
+  return parse_group(read_text(file, "group file"), file, variant);
 }
 
 std::vector<std::string> Case::sides() const {

@@ -5,8 +5,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <fstream>
-#include <sstream>
 
 #include "compare/scorecard.hpp"
 #include "core/atomic_file.hpp"
@@ -72,13 +70,8 @@ ApparatusFilm apparatus_film(const core::Case& experiment, const fs::path& out_d
   const std::string resolved = app.resolved_toml();
   // The film depends on the apparatus case and on the code that runs and renders it: keyed by both, the code
   // by the executable's bytes, so that a rebuilt simulator never reuses a film of the one before.
-  std::string executable_hash;
-  if (!control.executable.empty()) {
-    std::ifstream in(control.executable, std::ios::binary);
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
-    executable_hash = compare::fingerprint(bytes.str());
-  }
+  const std::string executable_hash =
+      control.executable.empty() ? std::string() : compare::fingerprint(file_text(control.executable));
   const std::string key =
       compare::fingerprint(fmt::format("{}\n{}\n{}", resolved, gb::version, executable_hash));
   const fs::path cache =

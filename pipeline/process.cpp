@@ -13,6 +13,7 @@
 #include <csignal>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "core/error.hpp"
@@ -36,6 +37,13 @@ pid_t spawn(const std::vector<std::string>& argv, const std::filesystem::path& l
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw IoError(fmt::format("{}: cannot start: {}", argv[0], std::strerror(rc)));
   return pid;
+}
+
+std::string file_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
 }
 
 std::string log_tail(const std::filesystem::path& log, std::size_t count) {

@@ -24,6 +24,9 @@ inline double seconds_since(std::chrono::steady_clock::time_point t0) {
 // Starts argv[0] with argv, stdout and stderr to `log` (truncated), stdin from /dev/null. Throws IoError.
 pid_t spawn(const std::vector<std::string>& argv, const std::filesystem::path& log);
 
+// A file's bytes (empty when it cannot be read), e.g. the executable or a case's input file for a result's key.
+std::string file_text(const std::filesystem::path& p);
+
 // The last lines of a log (progress lines overwritten by '\r' reduced to their last state), " | "-joined.
 std::string log_tail(const std::filesystem::path& log, std::size_t lines = 3);
 

@@ -47,13 +47,6 @@ std::string summary(const compare::CaseScore& c) {
   return s.empty() ? "no targets" : s;
 }
 
-std::string file_text(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
 // What a case's result is made from: the case as the suite runs it (resolved, with its thread count), the
 // files it reads (initial conditions, reference curves), and the executable. Two equal keys give
 // bit-identical results (a run is deterministic for a given thread count).
@@ -110,6 +103,29 @@ std::vector<std::filesystem::path> find_cases(const std::vector<std::filesystem:
   }
   if (out.empty()) throw InputError("no cases given");
   return out;
+}
+
+compare::CaseScore score_group_folders(const core::Group& g, const std::filesystem::path& suite_dir,
+                                       const std::string& command) {
+  std::vector<compare::RunData> runs;
+  for (const auto& m : g.members) {
+    try {
+      runs.push_back(compare::load_run(suite_dir / m));
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("group {}: member {}: {}", g.name, m, e.what()));
+    }
+  }
+  const auto dir = suite_dir / g.name;
+  const auto start = clock::now();
+  auto card = compare::score_group(g, std::move(runs), dir);
+  card.wall_time_s = std::chrono::duration<double>(clock::now() - start).count();
+  card.stage_s["score"] = card.wall_time_s;
+  std::filesystem::create_directories(dir);
+  compare::Scorecard one;
+  one.provenance = compare::make_provenance(command);
+  one.cases.push_back(card);
+  compare::write_scorecard(dir / "scorecard.json", one);
+  return card;
 }
 
 std::vector<std::filesystem::path> find_groups(const std::vector<std::filesystem::path>& inputs) {
@@ -183,7 +199,6 @@ std::optional<compare::CaseScore> score_suite_group(const core::Group& g, const 
   failed.case_file = g.file.string();
   failed.run_dir = dir.string();
   failed.members = g.members;
-  std::vector<compare::RunData> runs;
   for (const auto& m : g.members) {
     const auto it =
         std::find_if(scored.begin(), scored.end(), [&m](const compare::CaseScore& c) { return c.name == m; });
@@ -194,23 +209,13 @@ std::optional<compare::CaseScore> score_suite_group(const core::Group& g, const 
                                                     : "failed");
       return failed;
     }
-    try {
-      runs.push_back(compare::load_run(o.out / m));
-    } catch (const Error& e) {
-      failed.error = fmt::format("member {}: {}", m, e.what());
-      return failed;
-    }
   }
-  const auto start = clock::now();
-  auto card = compare::score_group(g, std::move(runs), dir);
-  card.wall_time_s = std::chrono::duration<double>(clock::now() - start).count();
-  card.stage_s["score"] = card.wall_time_s;
-  std::filesystem::create_directories(dir);
-  compare::Scorecard one;
-  one.provenance = compare::make_provenance("granbench suite (group " + g.name + ")");
-  one.cases.push_back(card);
-  compare::write_scorecard(dir / "scorecard.json", one);
-  return card;
+  try {
+    return score_group_folders(g, o.out, "granbench suite (group " + g.name + ")");
+  } catch (const Error& e) {
+    failed.error = e.what();
+    return failed;
+  }
 }
 
 }  // namespace

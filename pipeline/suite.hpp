@@ -22,6 +22,11 @@ std::vector<std::filesystem::path> find_cases(const std::vector<std::filesystem:
 // The group files (group.toml: core::Group) in the folders given, sorted; files given by name are not groups.
 std::vector<std::filesystem::path> find_groups(const std::vector<std::filesystem::path>& inputs);
 
+// A group scored on its members' run folders SUITE_DIR/<member>, written to SUITE_DIR/<group>/scorecard.json
+// (provenance: `command`). Throws InputError naming the member whose folder cannot be read.
+compare::CaseScore score_group_folders(const core::Group& g, const std::filesystem::path& suite_dir,
+                                       const std::string& command);
+
 struct SuiteOptions {
   std::vector<std::filesystem::path> cases;   // from find_cases
   std::vector<std::filesystem::path> groups;  // from find_groups: scored once all their members have run

@@ -17,12 +17,14 @@
 namespace gb::report {
 
 namespace fs = std::filesystem;
+using detail::Curve;
 using detail::FigureFiles;
+using detail::films_and_models;
+using detail::FilmsAndModels;
 using detail::g;
+using detail::interpolate;
 
 namespace {
-
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 // The group's late_decay_gamma_joint target on `side`, or nullptr.
 const compare::TargetScore* joint_target(const compare::CaseScore& group, const std::string& side) {
@@ -35,26 +37,13 @@ const compare::TargetScore* joint_target(const compare::CaseScore& group, const 
   return nullptr;
 }
 
-// log10-linear interpolation of E(t) at x (both curves are power laws here); NaN outside or at E <= 0.
-double at(const std::vector<double>& t, const std::vector<double>& e, double x) {
-  if (t.size() < 2 || x < t.front() || x > t.back()) return nan;
-  const auto j = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), x) - t.begin());
-  if (j == 0) return e.front();
-  const double w = (x - t[j - 1]) / (t[j] - t[j - 1]);
-  return e[j - 1] + w * (e[j] - e[j - 1]);
-}
-
-struct Shifted {
-  std::vector<double> t, e;  // t - t_jam > 0, E_T/E0
-};
-
-// 1 - Sigma against t - t_jam.
-Shifted shifted(const std::vector<double>& t, const std::vector<double>& sigma, double t_jam) {
-  Shifted s;
+// E_T/E0 = 1 - Sigma against t - t_jam (t > t_jam).
+Curve shifted(const std::vector<double>& t, const std::vector<double>& sigma, double t_jam) {
+  Curve s;
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (t[i] > t_jam && sigma[i] < 1.0) {
       s.t.push_back(t[i] - t_jam);
-      s.e.push_back(1.0 - sigma[i]);
+      s.y.push_back(1.0 - sigma[i]);
     }
   }
   return s;
@@ -68,7 +57,7 @@ std::optional<Figure> write_experiments_decay_figure(const std::vector<Experimen
   const compare::TargetScore* film = joint_target(group, "experiment");
   const compare::TargetScore* model = joint_target(group, "model");
   if (film == nullptr || model == nullptr) return std::nullopt;
-  std::vector<Shifted> films, models;
+  std::vector<Curve> films, models;
   std::vector<double> film_edges, model_edges;
   std::string names;
   for (const auto& c : curves) {
@@ -86,56 +75,28 @@ std::optional<Figure> write_experiments_decay_figure(const std::vector<Experimen
         fmt::format("experiments_decay: {} of the group {}'s members have curves: expected two or more",
                     films.size(), group.name));
   }
-  double t_end = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < films.size(); ++k) {
     if (films[k].t.empty() || models[k].t.empty())
       throw InputError("experiments_decay: a member's curve is empty");
-    t_end = std::min({t_end, films[k].t.back(), models[k].t.back()});
   }
-  std::vector<double> grid, mean, sd, lo, hi;
-  const double t0 = 0.01;  // s after t_jam
-  for (int k = 0;; ++k) {
-    const double t = t0 * std::pow(10.0, 0.05 * k);
-    if (t > t_end) break;
-    double sum = 0.0, sum2 = 0.0, mn = std::numeric_limits<double>::infinity(), mx = -mn;
-    std::size_t n = 0;
-    for (std::size_t j = 0; j < films.size(); ++j) {
-      const double a = at(films[j].t, films[j].e, t);
-      const double b = at(models[j].t, models[j].e, t);
-      if (std::isfinite(a)) {
-        sum += a;
-        sum2 += a * a;
-        ++n;
-      }
-      if (std::isfinite(b)) {
-        mn = std::min(mn, b);
-        mx = std::max(mx, b);
-      }
-    }
-    if (n == 0 || !std::isfinite(mn)) continue;
-    const double m = sum / static_cast<double>(n);
-    grid.push_back(t);
-    mean.push_back(m);
-    sd.push_back(
-        n > 1 ? std::sqrt(std::max(0.0, (sum2 - static_cast<double>(n) * m * m) / static_cast<double>(n - 1)))
-              : 0.0);
-    lo.push_back(mn);
-    hi.push_back(mx);
-  }
+  const FilmsAndModels band = films_and_models(films, models, 0.01);  // from 10 ms after t_jam
+  const auto& grid = band.t;
+  const auto& mean = band.film_mean;
   if (grid.empty()) throw InputError("experiments_decay: the experiments' curves have no common time");
   FigureFiles f(report_dir, subdir, "experiments_decay");
   f.figure.title = fmt::format("E_T/E0 of the {} experiments against t − t_jam (paper Fig. 7)", films.size());
   const auto file = f.csv("mean", {{"t_minus_t_jam_s", grid},
                                    {"E_T_film_mean", mean},
-                                   {"E_T_film_sd", sd},
-                                   {"E_T_model_min", lo},
-                                   {"E_T_model_max", hi}});
+                                   {"E_T_film_sd", band.film_sd},
+                                   {"E_T_model_min", band.model_min},
+                                   {"E_T_model_max", band.model_max}});
   // Each joint fit drawn through the films' mean (models' band centre) at the latest member's regime-II
   // start.
   const double film_start = *std::max_element(film_edges.begin(), film_edges.end());
   const double model_start = *std::max_element(model_edges.begin(), model_edges.end());
-  const double film_anchor = at(grid, mean, film_start);
-  const double model_anchor = std::sqrt(at(grid, lo, model_start) * at(grid, hi, model_start));
+  const double film_anchor = interpolate(grid, mean, film_start);
+  const double model_anchor = std::sqrt(interpolate(grid, band.model_min, model_start) *
+                                        interpolate(grid, band.model_max, model_start));
   const double gf = film->score.measured.value, gm = model->score.measured.value;
   const auto line = [](double anchor, double start, double gamma) {
     return std::isfinite(anchor) && anchor > 0.0

@@ -60,4 +60,18 @@ const compare::TargetScore* find_target(const compare::CaseScore& score, std::st
 double detail_of(const compare::TargetScore& ts, const std::string& name, double fallback = std::nan(""));
 std::string g(double x);  // 10 significant digits, as the CSVs and scripts write numbers
 
+// Linear interpolation of (t, y) at x (t sorted); NaN outside [t.front(), t.back()].
+double interpolate(const std::vector<double>& t, const std::vector<double>& y, double x);
+
+// The experiments' curves on one clock (paper Figs. 6(a) and 7): on log-spaced times t0 10^(k/20) up to the
+// shortest curve's end, the films' mean with its sample standard deviation and the models' minimum and maximum
+// (each curve interpolated linearly), at the times where at least one film and one model have a value.
+struct Curve {
+  std::vector<double> t, y;
+};
+struct FilmsAndModels {
+  std::vector<double> t, film_mean, film_sd, model_min, model_max;
+};
+FilmsAndModels films_and_models(const std::vector<Curve>& films, const std::vector<Curve>& models, double t0);
+
 }  // namespace gb::report::detail

@@ -124,6 +124,52 @@ std::string g(double x) {
   return fmt::format("{:.10g}", x);
 }
 
+double interpolate(const std::vector<double>& t, const std::vector<double>& y, double x) {
+  if (t.empty() || x < t.front() || x > t.back()) return std::numeric_limits<double>::quiet_NaN();
+  const auto j = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), x) - t.begin());
+  if (j == 0) return y.front();
+  const double w = (x - t[j - 1]) / (t[j] - t[j - 1]);
+  return y[j - 1] + w * (y[j] - y[j - 1]);
+}
+
+FilmsAndModels films_and_models(const std::vector<Curve>& films, const std::vector<Curve>& models,
+                                double t0) {
+  double t_end = std::numeric_limits<double>::infinity();
+  for (const auto* set : {&films, &models})
+    for (const auto& c : *set)
+      t_end = std::min(t_end, c.t.empty() ? -std::numeric_limits<double>::infinity() : c.t.back());
+  FilmsAndModels out;
+  for (int k = 0;; ++k) {
+    const double t = t0 * std::pow(10.0, 0.05 * k);
+    if (!(t <= t_end)) break;
+    double sum = 0.0, sum2 = 0.0, mn = std::numeric_limits<double>::infinity(), mx = -mn;
+    std::size_t n = 0;
+    for (const auto& c : films) {
+      const double a = interpolate(c.t, c.y, t);
+      if (!std::isfinite(a)) continue;
+      sum += a;
+      sum2 += a * a;
+      ++n;
+    }
+    for (const auto& c : models) {
+      const double b = interpolate(c.t, c.y, t);
+      if (!std::isfinite(b)) continue;
+      mn = std::min(mn, b);
+      mx = std::max(mx, b);
+    }
+    if (n == 0 || !std::isfinite(mn)) continue;
+    const double m = sum / static_cast<double>(n);
+    out.t.push_back(t);
+    out.film_mean.push_back(m);
+    out.film_sd.push_back(
+        n > 1 ? std::sqrt(std::max(0.0, (sum2 - static_cast<double>(n) * m * m) / static_cast<double>(n - 1)))
+              : 0.0);
+    out.model_min.push_back(mn);
+    out.model_max.push_back(mx);
+  }
+  return out;
+}
+
 std::string_view source_name(core::TargetSource s) {
   return s == core::TargetSource::piv ? "PIV" : "simulation";
 }
@@ -530,54 +576,20 @@ Figure write_experiments_sigma_figure(const std::vector<ExperimentSigma>& curves
                                       const std::string& subdir) {
   FigureFiles f(report_dir, subdir, "experiments_sigma");
   f.figure.title = fmt::format("Σ(t) of the {} experiments averaged (paper Fig. 6(a))", curves.size());
-  double t_end = std::numeric_limits<double>::infinity();
-  for (const auto& c : curves)
-    t_end = std::min({t_end, c.t_film.back(), c.t_model.back()});
-  // Linear interpolation of (t, y) at x; NaN outside.
-  const auto at = [](const std::vector<double>& t, const std::vector<double>& y, double x) {
-    if (t.empty() || x < t.front() || x > t.back()) return std::numeric_limits<double>::quiet_NaN();
-    const auto it = std::lower_bound(t.begin(), t.end(), x);
-    const auto j = static_cast<std::size_t>(it - t.begin());
-    if (j == 0) return y.front();
-    const double w = (x - t[j - 1]) / (t[j] - t[j - 1]);
-    return y[j - 1] + w * (y[j] - y[j - 1]);
-  };
-  std::vector<double> grid, mean, sd, lo, hi;
-  const double t0 = 0.005;
-  for (int k = 0; t_end > t0; ++k) {
-    const double t = t0 * std::pow(10.0, 0.05 * k);
-    if (t > t_end) break;
-    double sum = 0.0, sum2 = 0.0, mn = std::numeric_limits<double>::infinity(), mx = -mn;
-    std::size_t n = 0;
-    for (const auto& c : curves) {
-      const double a = at(c.t_film, c.sigma_film, t);
-      const double b = at(c.t_model, c.sigma_model, t);
-      if (std::isfinite(a)) {
-        sum += a;
-        sum2 += a * a;
-        ++n;
-      }
-      if (std::isfinite(b)) {
-        mn = std::min(mn, b);
-        mx = std::max(mx, b);
-      }
-    }
-    if (n == 0 || !std::isfinite(mn)) continue;
-    const double m = sum / static_cast<double>(n);
-    grid.push_back(t);
-    mean.push_back(m);
-    sd.push_back(
-        n > 1 ? std::sqrt(std::max(0.0, (sum2 - static_cast<double>(n) * m * m) / static_cast<double>(n - 1)))
-              : 0.0);
-    lo.push_back(mn);
-    hi.push_back(mx);
+  std::vector<Curve> films, models;
+  for (const auto& c : curves) {
+    films.push_back({c.t_film, c.sigma_film});
+    models.push_back({c.t_model, c.sigma_model});
   }
+  const FilmsAndModels band = films_and_models(films, models, 0.005);
+  const auto& grid = band.t;
+  const auto& mean = band.film_mean;
   if (grid.empty()) throw InputError("experiments_sigma: the experiments' curves have no common time");
   const auto file = f.csv("mean", {{"t_s", grid},
                                    {"sigma_film_mean", mean},
-                                   {"sigma_film_sd", sd},
-                                   {"sigma_model_min", lo},
-                                   {"sigma_model_max", hi}});
+                                   {"sigma_film_sd", band.film_sd},
+                                   {"sigma_model_min", band.model_min},
+                                   {"sigma_model_max", band.model_max}});
   std::string names;
   for (const auto& c : curves)
     names += (names.empty() ? "" : ", ") + c.case_name;
@@ -587,7 +599,7 @@ Figure write_experiments_sigma_figure(const std::vector<ExperimentSigma>& curves
       "(the paper's model from each film's measured state); dashed, t^(3/2) through the films' mean at 10 "
       "ms.",
       names);
-  const double anchor = at(grid, mean, 0.01);
+  const double anchor = interpolate(grid, mean, 0.01);
   const std::string guide = std::isfinite(anchor) && anchor > 0.0
                                 ? fmt::format("g(x) = {} * (x / 0.01)**1.5\n", g(anchor))
                                 : std::string("g(x) = NaN\n");

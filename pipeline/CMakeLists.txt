@@ -5,6 +5,4 @@ gb_add_module(pipeline
   SOURCES pipeline.cpp suite.cpp process.cpp film.cpp experiment.cpp sweep.cpp
   DEPS gb::core gb::compare
   PRIVATE_DEPS gb::sim gb::piv gb::engine fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
-# The sweep reads grid files with toml++ and has its own helpers: compiled on its own.
-set_source_files_properties(sweep.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 gb_light_optimization(gb_pipeline)

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -60,33 +61,39 @@ std::string log_tail(const std::filesystem::path& log, std::size_t count) {
   return out;
 }
 
-std::vector<int> run_commands(const std::vector<Command>& commands, int jobs, const std::atomic<bool>* stop,
-                              const std::function<void(const std::string&)>& progress) {
+bool run_pool(const PoolOptions& o, const std::function<std::optional<Command>()>& next,
+              const std::function<void(const Command&, const Outcome&)>& finished) {
   using clock = std::chrono::steady_clock;
   struct Running {
-    std::size_t index;
+    Command command;
     pid_t pid;
     clock::time_point started;
   };
-  std::vector<int> codes(commands.size(), 130);
   std::vector<Running> running;
-  std::size_t next = 0;
-  bool stopping = false;
-  jobs = std::max(1, jobs);
-  while (next < commands.size() || !running.empty()) {
-    if (stop != nullptr && stop->load() && !stopping) {
+  std::size_t ended = 0;
+  bool exhausted = false, stopping = false;
+  const int jobs = std::max(1, o.jobs);
+  for (;;) {
+    if (o.poll) o.poll();
+    if (o.stop != nullptr && o.stop->load() && !stopping) {
       stopping = true;
       for (const auto& r : running)
         ::kill(r.pid, SIGINT);
-      next = commands.size();  // the queued ones are dropped (status 130)
     }
-    while (!stopping && static_cast<int>(running.size()) < jobs && next < commands.size()) {
-      running.push_back({next, spawn(commands[next].argv, commands[next].log), clock::now()});
-      ++next;
+    const int allowed = o.first_alone && ended == 0 ? 1 : jobs;
+    while (!stopping && !exhausted && static_cast<int>(running.size()) < allowed) {
+      auto command = next();
+      if (!command) {
+        exhausted = true;
+        break;
+      }
+      const pid_t pid = spawn(command->argv, command->log);
+      running.push_back({std::move(*command), pid, clock::now()});
     }
-    if (running.empty()) break;
+    if (running.empty()) break;  // allowed >= 1: nothing runs only when nothing is left to start
     int raw = 0;
-    const pid_t pid = ::waitpid(-1, &raw, WNOHANG);  // polled, so that an interrupt is seen
+    rusage usage{};
+    const pid_t pid = ::wait4(-1, &raw, WNOHANG, &usage);  // polled, so that an interrupt is seen
     if (pid == 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       continue;
@@ -98,15 +105,41 @@ std::vector<int> run_commands(const std::vector<Command>& commands, int jobs, co
     const auto it =
         std::find_if(running.begin(), running.end(), [pid](const Running& r) { return r.pid == pid; });
     if (it == running.end()) continue;
-    const int code = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-    codes[it->index] = code;
-    if (progress) {
-      const double s = std::chrono::duration<double>(clock::now() - it->started).count();
-      progress(fmt::format("{}: {} in {:.1f} s", commands[it->index].label,
-                           code == 0 ? "done" : fmt::format("exit status {}", code), s));
-    }
+    Outcome outcome;
+    outcome.exit_status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+    outcome.wall_time_s = seconds_since(it->started);
+    outcome.peak_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;  // KiB on Linux
+    const Running r = std::move(*it);
     running.erase(it);
+    ++ended;
+    finished(r.command, outcome);
   }
+  return stopping;
+}
+
+std::vector<int> run_commands(const std::vector<Command>& commands, int jobs, const std::atomic<bool>* stop,
+                              const std::function<void(const std::string&)>& progress) {
+  std::vector<int> codes(commands.size(), 130);
+  std::size_t taken = 0;
+  PoolOptions o;
+  o.jobs = jobs;
+  o.stop = stop;
+  run_pool(
+      o,
+      [&]() -> std::optional<Command> {
+        if (taken == commands.size()) return std::nullopt;
+        Command c = commands[taken];
+        c.tag = taken++;
+        return c;
+      },
+      [&](const Command& c, const Outcome& out) {
+        codes[c.tag] = out.exit_status;
+        if (progress) {
+          progress(fmt::format("{}: {} in {:.1f} s", c.label,
+                               out.exit_status == 0 ? "done" : fmt::format("exit status {}", out.exit_status),
+                               out.wall_time_s));
+        }
+      });
   return codes;
 }
 

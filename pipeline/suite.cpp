@@ -1,17 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "pipeline/suite.hpp"
 
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
-#include <csignal>
-#include <cstring>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -33,12 +26,6 @@ namespace gb::pipeline {
 namespace {
 
 using clock = std::chrono::steady_clock;
-
-struct Job {
-  std::size_t index = 0;  // into the case list
-  pid_t pid = -1;
-  clock::time_point started;
-};
 
 std::string summary(const compare::CaseScore& c) {
   std::map<compare::Status, int> n;
@@ -276,9 +263,9 @@ SuiteResult run_suite(const SuiteOptions& o) {
   SuiteResult result;
   result.card.provenance.jobs = jobs;
   std::vector<std::optional<compare::CaseScore>> scores(cases.size());
-  std::vector<Job> running;
+  std::size_t running = 0;  // cases started and not ended
   std::size_t taken = 0, done = 0, ran = 0;
-  bool exhausted = false;  // no case left to take (or stopping: the queued ones dropped)
+  bool exhausted = false;  // no case left to take
   // The next case this process runs: the next in order, or the one o.next_case hands out (MPI ranks).
   const auto take = [&]() -> std::optional<std::size_t> {
     if (exhausted) return std::nullopt;
@@ -299,108 +286,90 @@ SuiteResult run_suite(const SuiteOptions& o) {
   const std::string executable_hash = compare::fingerprint(file_text(o.executable));
   std::vector<std::string> keys(cases.size());
   const auto start = clock::now();
-  bool stopping = false;
 
   const auto status_line = [&](const std::string& event) {
     const std::size_t queued = o.next_case ? 0 : cases.size() - taken;
     std::string eta = "";
     if (ran > 0) {
       const double per_case = finished_seconds / static_cast<double>(ran);
-      const double left = per_case * static_cast<double>(queued + running.size()) / jobs;
+      const double left = per_case * static_cast<double>(queued + running) / jobs;
       eta = fmt::format(", ETA {:.0f} s", left);
     }
-    say(fmt::format("[{}/{} done, {} running, {} queued{}] {}", done, cases.size(), running.size(), queued,
-                    eta, event));
+    say(fmt::format("[{}/{} done, {} running, {} queued{}] {}", done, cases.size(), running, queued, eta,
+                    event));
   };
 
-  for (;;) {
-    if (o.poll) o.poll();
-    if (o.stop != nullptr && o.stop->load() && !stopping) {
-      stopping = true;
-      for (const auto& j : running)
-        ::kill(j.pid, SIGINT);
-    }
-    while (!stopping && static_cast<int>(running.size()) < jobs) {
-      const auto got = take();
-      if (!got) break;
-      const std::size_t next = *got;
-      const auto& c = cases[next];
-      const auto dir = o.out / c.name;
-      keys[next] = result_key(c, threads, executable_hash, o.native_only);
-      if (o.resume) {
-        if (auto earlier = earlier_result(dir, keys[next])) {
-          status_line(fmt::format("{} ({}): up to date, not rerun ({}; --rerun runs it again)", c.name,
-                                  c.variant, summary(*earlier)));
-          scores[next] = std::move(*earlier);
-          ++done;
-          continue;
+  PoolOptions pool;
+  pool.jobs = jobs;
+  pool.stop = o.stop;
+  pool.poll = o.poll;
+  const bool stopped = run_pool(
+      pool,
+      [&]() -> std::optional<Command> {
+        while (const auto got = take()) {
+          const std::size_t next = *got;
+          const auto& c = cases[next];
+          const auto dir = o.out / c.name;
+          keys[next] = result_key(c, threads, executable_hash, o.native_only);
+          if (o.resume) {
+            if (auto earlier = earlier_result(dir, keys[next])) {
+              status_line(fmt::format("{} ({}): up to date, not rerun ({}; --rerun runs it again)", c.name,
+                                      c.variant, summary(*earlier)));
+              scores[next] = std::move(*earlier);
+              ++done;
+              continue;
+            }
+          }
+          std::filesystem::create_directories(dir);
+          std::filesystem::remove(dir / "scorecard.json");
+          std::filesystem::remove(dir / ".suite-key");
+          ++running;
+          status_line(fmt::format("{} ({}): started, {} thread{}", c.name, c.variant, threads,
+                                  threads > 1 ? "s" : ""));
+          return Command{case_command(o, o.cases[next], dir, threads), dir / "log.txt", c.name, next};
         }
-      }
-      std::filesystem::create_directories(dir);
-      std::filesystem::remove(dir / "scorecard.json");
-      std::filesystem::remove(dir / ".suite-key");
-      const auto argv = case_command(o, o.cases[next], dir, threads);
-      running.push_back({next, spawn(argv, dir / "log.txt"), clock::now()});
-      status_line(
-          fmt::format("{} ({}): started, {} thread{}", c.name, c.variant, threads, threads > 1 ? "s" : ""));
-    }
-    if (stopping) exhausted = true;  // queued cases are dropped
-    if (running.empty()) break;
-    // Polled, so that an interrupt is seen while the cases run (a blocking waitpid is restarted after the
-    // handler has run).
-    int raw = 0;
-    const pid_t pid = ::waitpid(-1, &raw, WNOHANG);
-    if (pid == 0) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      continue;
-    }
-    if (pid < 0) {
-      if (errno == EINTR) continue;
-      throw IoError(fmt::format("waiting for a case: {}", std::strerror(errno)));
-    }
-    const auto it =
-        std::find_if(running.begin(), running.end(), [pid](const Job& j) { return j.pid == pid; });
-    if (it == running.end()) continue;
-    const Job job = *it;
-    running.erase(it);
-    ++done;
-    const auto& c = cases[job.index];
-    const auto dir = o.out / c.name;
-    const double seconds = std::chrono::duration<double>(clock::now() - job.started).count();
-    finished_seconds += seconds;
-    ++ran;
-    const int code = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-    compare::CaseScore score;
-    if ((code == 0 || code == 1) && std::filesystem::exists(dir / "scorecard.json")) {
-      auto card = compare::read_scorecard(dir / "scorecard.json");
-      if (card.cases.size() == 1) score = std::move(card.cases.front());
-      if (!score.name.empty() && !score.interrupted)
-        core::write_text_atomically(dir / ".suite-key", keys[job.index]);
-    }
-    if (score.name.empty()) {
-      score.name = c.name;
-      score.variant = c.variant;
-      score.run_dir = dir.string();
-      score.case_file = o.cases[job.index].string();
-      if (code == 130) {
-        score.interrupted = true;
-      } else {
-        score.error = fmt::format("exit status {}: {} (log: {})", code, log_tail(dir / "log.txt"),
-                                  (dir / "log.txt").string());
-      }
-    }
-    score.wall_time_s = seconds;
-    status_line(fmt::format("{} ({}): {:.1f} s, {}{}", c.name, score.variant, seconds, summary(score),
-                            score.error.empty() ? "" : " — " + score.error));
-    scores[job.index] = std::move(score);
-  }
+        return std::nullopt;
+      },
+      [&](const Command& command, const Outcome& out) {
+        --running;
+        ++done;
+        ++ran;
+        const std::size_t index = command.tag;
+        const auto& c = cases[index];
+        const auto dir = o.out / c.name;
+        finished_seconds += out.wall_time_s;
+        const int code = out.exit_status;
+        compare::CaseScore score;
+        if ((code == 0 || code == 1) && std::filesystem::exists(dir / "scorecard.json")) {
+          auto card = compare::read_scorecard(dir / "scorecard.json");
+          if (card.cases.size() == 1) score = std::move(card.cases.front());
+          if (!score.name.empty() && !score.interrupted)
+            core::write_text_atomically(dir / ".suite-key", keys[index]);
+        }
+        if (score.name.empty()) {
+          score.name = c.name;
+          score.variant = c.variant;
+          score.run_dir = dir.string();
+          score.case_file = o.cases[index].string();
+          if (code == 130) {
+            score.interrupted = true;
+          } else {
+            score.error = fmt::format("exit status {}: {} (log: {})", code, log_tail(dir / "log.txt"),
+                                      (dir / "log.txt").string());
+          }
+        }
+        score.wall_time_s = out.wall_time_s;
+        status_line(fmt::format("{} ({}): {:.1f} s, {}{}", c.name, score.variant, out.wall_time_s,
+                                summary(score), score.error.empty() ? "" : " — " + score.error));
+        scores[index] = std::move(score);
+      });
   for (auto& s : scores)
     if (s) result.card.cases.push_back(std::move(*s));
-  if (!stopping) {
+  if (!stopped) {
     for (auto& g : score_groups(o, groups, result.card.cases))
       result.card.cases.push_back(std::move(g));
   }
-  result.interrupted = stopping;
+  result.interrupted = stopped;
   result.card.provenance.wall_time_s = std::chrono::duration<double>(clock::now() - start).count();
   return result;
 }

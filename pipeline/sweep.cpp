@@ -5,22 +5,15 @@
 #include "pipeline/sweep.hpp"
 
 #include <fmt/format.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 #include <toml++/toml.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <csignal>
-#include <cstring>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
-#include <thread>
 #include <tuple>
 
 #include "compare/inputs.hpp"
@@ -733,12 +726,6 @@ Plan plan_sweep(const SweepOptions& o, const SweepGrid& g, const core::Case& bas
   return plan;
 }
 
-struct SweepJob {
-  std::size_t index = 0;
-  pid_t pid = -1;
-  sweep_clock::time_point started;
-};
-
 // Runs the points not done yet, `jobs` at a time; records each finished one's point.json.
 bool run_points(const SweepOptions& o, std::vector<Planned>& pts, int jobs) {
   const auto say = [&o](const std::string& s) {
@@ -759,78 +746,56 @@ bool run_points(const SweepOptions& o, std::vector<Planned>& pts, int jobs) {
   if (total < pts.size())
     say(fmt::format("{} of {} points done by an earlier sweep into {}: reused", pts.size() - total,
                     pts.size(), o.out.string()));
+  PoolOptions pool;
+  pool.jobs = jobs;
+  pool.stop = o.stop;
   // An experiment's first point makes the apparatus's film (DIR/points/films/, shared by every point): it
   // runs alone, so that the others find the film instead of each rendering it at once.
-  const bool first_alone = !pts.empty() && pts.front().c.is_experiment();
-  std::vector<SweepJob> running;
+  pool.first_alone = !pts.empty() && pts.front().c.is_experiment();
   std::size_t next = 0, done = 0;
-  bool stopping = false;
   double finished_s = 0.0;
-  while (done < total) {
-    if (o.stop != nullptr && o.stop->load() && !stopping) {
-      stopping = true;
-      for (const auto& j : running)
-        ::kill(j.pid, SIGINT);
-    }
-    const int allowed = first_alone && done == 0 ? 1 : jobs;
-    while (!stopping && static_cast<int>(running.size()) < allowed && next < total) {
-      auto& p = pts[todo[next]];
-      const fs::path dir = o.out / "points" / p.point.id;
-      fs::create_directories(dir);
-      fs::remove(dir / "point.json");
-      fs::remove(dir / "scorecard.json");
-      std::vector<std::string> argv = {
-          o.executable.string(), "pipeline", o.case_file.string(), "--out",     dir.string(),
-          "--variant",           o.variant,  "--fallback-to-full", "--threads", "1"};
-      for (const auto& s : set_args(p.point.settings)) {
-        argv.push_back("--set");
-        argv.push_back(s);
-      }
-      running.push_back({todo[next], spawn(argv, dir / "log.txt"), sweep_clock::now()});
-      ++next;
-    }
-    if (stopping) {
-      done += total - next;
-      next = total;
-    }
-    if (running.empty()) break;
-    int raw = 0;
-    rusage ru{};
-    const pid_t pid = ::wait4(-1, &raw, WNOHANG, &ru);  // polled, so that an interrupt is seen
-    if (pid == 0) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      continue;
-    }
-    if (pid < 0) {
-      if (errno == EINTR) continue;
-      throw IoError(fmt::format("waiting for a sweep point: {}", std::strerror(errno)));
-    }
-    const auto it =
-        std::find_if(running.begin(), running.end(), [pid](const SweepJob& j) { return j.pid == pid; });
-    if (it == running.end()) continue;
-    const SweepJob job = *it;
-    running.erase(it);
-    ++done;
-    auto& p = pts[job.index];
-    const fs::path dir = o.out / "points" / p.point.id;
-    Measured m;
-    m.key = p.key;
-    m.exit_status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-    m.wall_time_s = seconds_since(job.started);
-    m.peak_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // KiB on Linux
-    finished_s += m.wall_time_s;
-    remove_films(dir);
-    if (m.exit_status == 130 || (stopping && m.exit_status >= 128)) continue;  // interrupted: not a result
-    write_measured(dir / "point.json", m);
-    const double eta = finished_s / static_cast<double>(done) * static_cast<double>(total - done) /
-                       static_cast<double>(std::max(1, jobs));
-    say(fmt::format("[{}/{}] {} {}: {} in {:.1f} s, {:.0f} MiB{}", done, total, p.point.role, p.point.label,
-                    m.exit_status == 0   ? "ok"
-                    : m.exit_status == 1 ? "a target failed"
-                                         : fmt::format("FAILED (exit status {})", m.exit_status),
-                    m.wall_time_s, m.peak_rss_mb, done < total ? fmt::format(", ETA {:.0f} s", eta) : ""));
-  }
-  return stopping;
+  return run_pool(
+      pool,
+      [&]() -> std::optional<Command> {
+        if (next == total) return std::nullopt;
+        const std::size_t i = todo[next++];
+        const auto& p = pts[i];
+        const fs::path dir = o.out / "points" / p.point.id;
+        fs::create_directories(dir);
+        fs::remove(dir / "point.json");
+        fs::remove(dir / "scorecard.json");
+        std::vector<std::string> argv = {
+            o.executable.string(), "pipeline", o.case_file.string(), "--out",     dir.string(),
+            "--variant",           o.variant,  "--fallback-to-full", "--threads", "1"};
+        for (const auto& s : set_args(p.point.settings)) {
+          argv.push_back("--set");
+          argv.push_back(s);
+        }
+        return Command{std::move(argv), dir / "log.txt", p.point.label, i};
+      },
+      [&](const Command& command, const Outcome& out) {
+        ++done;
+        auto& p = pts[command.tag];
+        const fs::path dir = o.out / "points" / p.point.id;
+        Measured m;
+        m.key = p.key;
+        m.exit_status = out.exit_status;
+        m.wall_time_s = out.wall_time_s;
+        m.peak_rss_mb = out.peak_rss_mb;
+        finished_s += m.wall_time_s;
+        remove_films(dir);
+        const bool stopping = o.stop != nullptr && o.stop->load();
+        if (m.exit_status == 130 || (stopping && m.exit_status >= 128)) return;  // interrupted: not a result
+        write_measured(dir / "point.json", m);
+        const double eta = finished_s / static_cast<double>(done) * static_cast<double>(total - done) /
+                           static_cast<double>(std::max(1, jobs));
+        say(fmt::format(
+            "[{}/{}] {} {}: {} in {:.1f} s, {:.0f} MiB{}", done, total, p.point.role, p.point.label,
+            m.exit_status == 0   ? "ok"
+            : m.exit_status == 1 ? "a target failed"
+                                 : fmt::format("FAILED (exit status {})", m.exit_status),
+            m.wall_time_s, m.peak_rss_mb, done < total ? fmt::format(", ETA {:.0f} s", eta) : ""));
+      });
 }
 
 // Reads a finished point's folder: cost, scorecard, the run itself (for the error); NaN fields when absent.

@@ -23,6 +23,29 @@ namespace {
 int run_lammps_engine(const core::Case& c, const std::string& out_dir, const std::string& resume_dir,
                       const std::string& export_dir, int np) {
   if (!resume_dir.empty()) throw InputError("--resume: a LAMMPS run has no checkpoints (--engine native)");
+  if (c.is_pairs()) {
+    // each collision of the list in LAMMPS, into pairs.csv (docs/lammps.md, "Pair cases")
+    if (np != 1) throw InputError(fmt::format("--np {}: a [pairs] case's collisions run on one rank", np));
+    if (!export_dir.empty()) {
+      const auto e = engine::export_lammps_pairs(c, export_dir);
+      fmt::print(
+          "case {}: {} collisions for LAMMPS\n  wrote {}\n  run in {}: {}\n  then: granbench import-lammps "
+          "{}\n",
+          c.name, e.collisions, e.input.string(), e.dir.string(), e.command, e.dir.string());
+      return 0;
+    }
+    const std::filesystem::path out =
+        out_dir.empty() ? std::filesystem::path("run") / c.name : std::filesystem::path(out_dir);
+    const auto r = engine::run_lammps_pairs(c, out, &catch_interrupts());
+    if (r.interrupted) {
+      fmt::print(stderr, "case {}: LAMMPS interrupted; nothing imported (its files: {})\n", c.name,
+                 (out / "lammps").string());
+      return 130;
+    }
+    fmt::print("case {}: {} collisions, LAMMPS {}, {:.2f} s\n  wrote {}\n", c.name, r.imported.collisions,
+               r.imported.lammps_version, r.seconds, r.imported.file.string());
+    return 0;
+  }
   if (!export_dir.empty()) {
     const auto e = engine::export_lammps(c, export_dir);
     fmt::print(

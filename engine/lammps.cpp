@@ -6,12 +6,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <span>
@@ -62,6 +65,62 @@ bool native_row(std::int64_t step, std::int64_t observe_every, std::int64_t fram
   return step % observe_every == 0 || (frame_every > 0 && step % frame_every == 0) || step == total;
 }
 
+// The touching pairs of a `dump local` (lammps_contacts_name: "ITEM: ENTRIES id1 id2 dist" per step) as
+// (contacts, max_overlap) per step with the native test: overlap R_i + R_j - d, a contact when positive.
+std::map<std::int64_t, std::pair<double, double>> read_touching(const std::filesystem::path& path,
+                                                                const std::vector<double>& radius) {
+  std::ifstream in(path);
+  if (!in)
+    throw IoError(
+        fmt::format("{}: cannot read the file (LAMMPS's dump local of the touching pairs)", path.string()));
+  std::map<std::int64_t, std::pair<double, double>> out;
+  std::size_t line_no = 0;
+  std::string s;
+  const auto next = [&](const char* expecting) {
+    if (!std::getline(in, s))
+      throw IoError(fmt::format("{}:{}: the file ends; expected {}", path.string(), line_no + 1, expecting));
+    ++line_no;
+    return std::string(core::trim(s));
+  };
+  while (std::getline(in, s)) {
+    ++line_no;
+    if (core::trim(s).empty()) continue;
+    if (core::trim(s) != "ITEM: TIMESTEP")
+      throw IoError(fmt::format("{}:{}: '{}': expected 'ITEM: TIMESTEP'", path.string(), line_no, s));
+    const std::string step_text = next("the step");
+    if (next("ITEM: NUMBER OF ENTRIES") != "ITEM: NUMBER OF ENTRIES")
+      throw IoError(fmt::format("{}:{}: expected 'ITEM: NUMBER OF ENTRIES'", path.string(), line_no));
+    const std::string count_text = next("the number of entries");
+    for (int k = 0; k < 5; ++k)  // ITEM: BOX BOUNDS, its 3 lines, ITEM: ENTRIES
+      next("the box bounds and 'ITEM: ENTRIES'");
+    char* end = nullptr;
+    const long long step = std::strtoll(step_text.c_str(), &end, 10);
+    const long long count = std::strtoll(count_text.c_str(), nullptr, 10);
+    if (end == step_text.c_str() || step < 0 || count < 0)
+      throw IoError(
+          fmt::format("{}:{}: bad step '{}' or count '{}'", path.string(), line_no, step_text, count_text));
+    double contacts = 0.0, overlap = 0.0;
+    for (long long k = 0; k < count; ++k) {
+      const std::string row = next("a pair's row");
+      std::istringstream ls(row);
+      double id1 = 0.0, id2 = 0.0, d = 0.0;
+      if (!(ls >> id1 >> id2 >> d) || id1 < 1.0 || id2 < 1.0 || id1 > static_cast<double>(radius.size()) ||
+          id2 > static_cast<double>(radius.size())) {
+        throw IoError(fmt::format("{}:{}: '{}': expected 'id1 id2 distance' with ids 1..{}", path.string(),
+                                  line_no, row, radius.size()));
+      }
+      const double xi =
+          radius[static_cast<std::size_t>(id1) - 1] + radius[static_cast<std::size_t>(id2) - 1] - d;
+      if (xi > 0.0) {
+        contacts += 1.0;
+        overlap = std::max(overlap, xi);
+      }
+    }
+    out.emplace(static_cast<std::int64_t>(step), std::make_pair(contacts, overlap));
+  }
+  return out;
+}
+
 double remainder_2pi(double a) {
   return a - 2.0 * std::numbers::pi * std::round(a / (2.0 * std::numbers::pi));
 }
@@ -69,10 +128,13 @@ double remainder_2pi(double a) {
 }  // namespace
 
 LammpsLaw lammps_law(double A, double beta, double mu, double radius, double v_ref) {
+  // masses R^2 (sim/state.hpp): m_eff = R^2/2, R_eff = R/2
+  return lammps_pair_law(A, beta, mu, 0.5 * radius * radius, 0.5 * radius, v_ref);
+}
+
+LammpsLaw lammps_pair_law(double A, double beta, double mu, double m_eff, double r_eff, double v_ref) {
   // sim/contact/laws/hertz_viscoelastic.hpp: k = 2^{-5/2}, k* = k sqrt(2 R_eff), F_v = (3/2) k* A sqrt(xi) dxi/dt
   constexpr double k = sim::contact::HertzViscoelastic::hertz_k;
-  const double m_eff = 0.5 * radius * radius;  // masses R^2 (sim/state.hpp)
-  const double r_eff = 0.5 * radius;
   LammpsLaw l;
   l.k_n = std::sqrt(2.0) * k;
   l.eta_n0 = 1.5 * l.k_n * A / m_eff;
@@ -89,6 +151,101 @@ LammpsLaw lammps_law(double A, double beta, double mu, double radius, double v_r
   return l;
 }
 
+RadiusTypes radius_types(const std::vector<double>& radii, std::size_t max_types,
+                         std::size_t max_wall_groups) {
+  RadiusTypes t;
+  if (radii.empty()) return t;
+  max_types = std::max<std::size_t>(1, max_types);
+  max_wall_groups = std::max<std::size_t>(1, max_wall_groups);
+  std::vector<double> distinct = radii;
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  // each type's members' smallest and largest radius
+  std::vector<double> lo, hi;
+  t.type_of.resize(radii.size());
+  if (distinct.size() <= max_types) {
+    t.radius = distinct;
+    lo = hi = distinct;
+    for (std::size_t i = 0; i < radii.size(); ++i) {
+      t.type_of[i] =
+          static_cast<int>(std::lower_bound(distinct.begin(), distinct.end(), radii[i]) - distinct.begin()) +
+          1;
+    }
+  } else {
+    t.exact = false;
+    const double r_lo = distinct.front(), width = (distinct.back() - r_lo) / static_cast<double>(max_types);
+    const auto bin_of = [&](double r) {
+      return std::min(max_types - 1, static_cast<std::size_t>(std::floor((r - r_lo) / width)));
+    };
+    std::vector<double> bin_lo(max_types, std::numeric_limits<double>::infinity()),
+        bin_hi(max_types, -std::numeric_limits<double>::infinity());
+    for (const double r : distinct) {
+      const std::size_t b = bin_of(r);
+      bin_lo[b] = std::min(bin_lo[b], r);
+      bin_hi[b] = std::max(bin_hi[b], r);
+    }
+    std::vector<int> type_of_bin(max_types, 0);
+    for (std::size_t b = 0; b < max_types; ++b) {
+      if (!(bin_lo[b] <= bin_hi[b])) continue;  // an empty bin has no type
+      lo.push_back(bin_lo[b]);
+      hi.push_back(bin_hi[b]);
+      t.radius.push_back(0.5 * (bin_lo[b] + bin_hi[b]));
+      type_of_bin[b] = static_cast<int>(t.radius.size());
+    }
+    for (std::size_t i = 0; i < radii.size(); ++i) {
+      t.type_of[i] = type_of_bin[bin_of(radii[i])];
+      const double rt = t.radius[static_cast<std::size_t>(t.type_of[i] - 1)];
+      t.mass_residual = std::max(t.mass_residual, std::abs(radii[i] * radii[i] - rt * rt) / (rt * rt));
+    }
+  }
+  // wall groups: one per type, or contiguous runs of types
+  const std::size_t k = t.types(), g = std::min(k, max_wall_groups);
+  t.wall_group_of.resize(k);
+  std::vector<double> g_lo(g, std::numeric_limits<double>::infinity()),
+      g_hi(g, -std::numeric_limits<double>::infinity());
+  for (std::size_t ty = 0; ty < k; ++ty) {
+    const std::size_t grp = ty * g / k;
+    t.wall_group_of[ty] = static_cast<int>(grp) + 1;
+    g_lo[grp] = std::min(g_lo[grp], lo[ty]);
+    g_hi[grp] = std::max(g_hi[grp], hi[ty]);
+  }
+  for (std::size_t grp = 0; grp < g; ++grp)
+    t.wall_radius.push_back(g_lo[grp] == g_hi[grp] ? g_lo[grp] : 0.5 * (g_lo[grp] + g_hi[grp]));
+  for (std::size_t i = 0; i < radii.size(); ++i) {
+    const auto grp =
+        static_cast<std::size_t>(t.wall_group_of[static_cast<std::size_t>(t.type_of[i] - 1)] - 1);
+    t.wall_residual = std::max(t.wall_residual, std::abs(radii[i] - t.wall_radius[grp]));
+  }
+  return t;
+}
+
+void check_lammps_run(const core::Case& c) {
+  const std::string where = c.file.string();
+  if (c.run.adaptive) {
+    // LAMMPS's fix dt/reset bounds how far an atom moves in one step (Xmax = |v| dt + |f|/(2m) dt^2, every N
+    // steps); the native rule takes the contact time of the pairs' approach speeds (sim/adaptive_step.hpp), so
+    // no Xmax gives the same steps, and fix print and dump write at steps, not at the case's times.
+    throw InputError(fmt::format(
+        "{}: run.dt = \"adaptive\": LAMMPS has no such step (its fix dt/reset bounds a step's displacement, "
+        "not the contact time of sim/adaptive_step.hpp, and its outputs fall on steps, not on the case's "
+        "times); with --engine lammps use a fixed step: run.dt = \"auto\" (e.g. --set 'run.dt=\"auto\"') "
+        "or a number of tau",
+        where));
+  }
+  if (c.run.integrator != core::Integrator::verlet) {
+    throw InputError(fmt::format(
+        "{}: run.integrator = \"{}\": LAMMPS integrates with velocity Verlet only (fix nve/sphere); with "
+        "--engine lammps use run.integrator = \"verlet\"",
+        where, core::to_string(c.run.integrator)));
+  }
+  if (c.model.law != "hertz_viscoelastic") {
+    throw InputError(
+        fmt::format("{}: model.law = \"{}\": the LAMMPS mapping exists for \"hertz_viscoelastic\" "
+                    "only (docs/lammps.md)",
+                    where, c.model.law));
+  }
+}
+
 LammpsExport export_lammps(const core::Case& c, const std::filesystem::path& dir) {
   const std::string where = c.file.string();
   if (c.is_pairs()) {
@@ -100,24 +257,13 @@ LammpsExport export_lammps(const core::Case& c, const std::filesystem::path& dir
         "{}: an experiment case runs through `granbench pipeline`; --engine lammps takes a scene case",
         where));
   }
-  if (c.model.law != "hertz_viscoelastic") {
-    throw InputError(
-        fmt::format("{}: model.law = \"{}\": the LAMMPS mapping exists for \"hertz_viscoelastic\" "
-                    "only (docs/lammps.md)",
-                    where, c.model.law));
-  }
+  check_lammps_run(c);
   sim::SceneReport scene;
   const auto ic = sim::initial_conditions(c, &scene);
   if (ic.size() == 0) throw InputError(fmt::format("{}: no disks to export", where));
   const double radius = ic.radius[0];
-  for (std::size_t i = 1; i < ic.size(); ++i) {
-    if (ic.radius[i] != radius) {
-      throw InputError(fmt::format(
-          "{}: initial: disk {} has radius {:.6g} sigma, disk 0 {:.6g}: the LAMMPS mapping needs one radius "
-          "(its viscoelastic damping eta_n0 holds m_eff, one value per type pair; docs/lammps.md)",
-          where, ic.id[i], ic.radius[i], radius));
-    }
-  }
+  const RadiusTypes types = radius_types(ic.radius);
+  const bool unequal = types.types() > 1;
   // dt exactly as sim/run.cpp chooses it
   const auto law_params = sim::contact::make_law(c.model);
   const sim::State state = sim::State::from_initial(ic);
@@ -145,6 +291,30 @@ LammpsExport export_lammps(const core::Case& c, const std::filesystem::path& dir
     v_max = std::max(v_max, std::hypot(ic.vx[i], ic.vy[i]));
   const auto& p = std::get<sim::contact::HertzViscoelastic::Params>(law_params);
   e.law = lammps_law(p.A(), p.beta(), p.mu(), radius, 2.0 * v_max);
+  e.types = types;
+  // Unequal radii: per type pair, the law of the types' radii (masses R^2). Exact types carry their members'
+  // radius; binned ones the bin's midpoint, a relative error of at most types.mass_residual in m_eff.
+  std::string pair_coeffs;
+  const auto coeff_line = [](const std::string& pair, const LammpsLaw& l) {
+    return fmt::format(
+        "pair_coeff      {} hertz {:.17g} {:.17g} damping viscoelastic tangential linear_nohistory {:.17g} "
+        "{:.17g} limit_damping\n",
+        pair, l.k_n, l.eta_n0, l.x_gt, l.mu);
+  };
+  if (!unequal) {
+    pair_coeffs = coeff_line("* *", e.law);
+  } else {
+    for (std::size_t a = 0; a < types.types(); ++a) {
+      for (std::size_t b = a; b < types.types(); ++b) {
+        const double ra = types.radius[a], rb = types.radius[b];
+        const double ma = ra * ra, mb = rb * rb;
+        const auto l =
+            lammps_pair_law(p.A(), p.beta(), p.mu(), ma * mb / (ma + mb), ra * rb / (ra + rb), 2.0 * v_max);
+        if (a == 0 && b == 0) e.law = l;
+        pair_coeffs += coeff_line(fmt::format("{} {}", a + 1, b + 1), l);
+      }
+    }
+  }
 
   std::filesystem::create_directories(dir);
   e.input = dir / lammps_input_name;
@@ -157,12 +327,15 @@ LammpsExport export_lammps(const core::Case& c, const std::filesystem::path& dir
   {
     std::string d = fmt::format(
         "granbench {}: case {} (reduced units: sigma, m, tau; LAMMPS id k+1 = disk k of the input)\n\n"
-        "{} atoms\n1 atom types\n\n0 {:.17g} xlo xhi\n0 {:.17g} ylo yhi\n-0.5 0.5 zlo zhi\n\n"
+        "{} atoms\n{} atom types\n\n0 {:.17g} xlo xhi\n0 {:.17g} ylo yhi\n-0.5 0.5 zlo zhi\n\n"
         "Atoms # hybrid\n\n",
-        gb::version, c.name, ic.size(), c.box.width, c.box.height);
+        gb::version, c.name, ic.size(), types.types(), c.box.width, c.box.height);
+    // With unequal radii the charge q (unused: no Coulomb pair style) carries R^2, which sets the mass and
+    // the moment of inertia exactly (LAMMPS's atom-style variables have no radius).
     for (std::size_t i = 0; i < ic.size(); ++i)
-      d += fmt::format("{} 1 {:.17g} {:.17g} 0 {:.17g} {:.17g} 0 1 0 0\n", i + 1, ic.x[i], ic.y[i],
-                       2.0 * ic.radius[i], 1.0 / std::numbers::pi);
+      d += fmt::format("{} {} {:.17g} {:.17g} 0 {:.17g} {:.17g} {:.17g} 1 0 0\n", i + 1, types.type_of[i],
+                       ic.x[i], ic.y[i], 2.0 * ic.radius[i], 1.0 / std::numbers::pi,
+                       unequal ? ic.radius[i] * ic.radius[i] : 0.0);
     d += "\nVelocities\n\n";
     for (std::size_t i = 0; i < ic.size(); ++i)
       d += fmt::format("{} {:.17g} {:.17g} 0 0 0 {:.17g}\n", i + 1, ic.vx[i], ic.vy[i], ic.omega[i]);
@@ -180,6 +353,40 @@ LammpsExport export_lammps(const core::Case& c, const std::filesystem::path& dir
   const std::string obs_columns =
       std::string(lammps_obs_columns) + std::string(field.on ? lammps_field_column : "");
   const std::string dump_columns = "id x y vx vy omegaz radius mux muy";
+  // The mass: R^2 for one radius; with unequal radii each disk's q = R_i^2 (the data file).
+  const std::string mass_line =
+      unequal ? std::string("variable        gbMass atom q\nset             group all mass v_gbMass\n")
+              : fmt::format("set             group all mass {:.17g}\n", r2);
+  std::string law_block;
+  if (!unequal) {
+    law_block = fmt::format(
+        R"(# The paper's law (sim/contact/laws/hertz_viscoelastic.hpp), equal radii R = {radius:.17g}:
+#   hertz k_n = sqrt(2) k = {k_n:.17g}         (F_e = k_n sqrt(R_eff) xi^3/2 = k sqrt(2 R_eff) xi^3/2)
+#   viscoelastic eta_n0 = 1.5 k_n A / m_eff = {eta:.17g}   (A = {A:.17g}, m_eff = R^2/2)
+#   limit_damping: F_n >= 0, the native clamp
+#   linear_nohistory x_gt = {xgt:.17g}, mu = {mu:.17g}: beta = {beta:.17g} on time average over an elastic head-on
+#     contact at v_ref = {vref:.6g} (xi_max = {xiref:.6g}); the tangential damping grows as sqrt(xi) here
+)",
+        fmt::arg("radius", radius), fmt::arg("k_n", e.law.k_n), fmt::arg("eta", e.law.eta_n0),
+        fmt::arg("A", p.A()), fmt::arg("xgt", e.law.x_gt), fmt::arg("mu", e.law.mu),
+        fmt::arg("beta", p.beta()), fmt::arg("vref", e.law.v_ref), fmt::arg("xiref", e.law.xi_ref));
+  } else {
+    law_block = fmt::format(
+        R"(# The paper's law (sim/contact/laws/hertz_viscoelastic.hpp), unequal radii: {types} atom types ({how}),
+# masses R^2, per type pair I J with m_eff = m_I m_J/(m_I + m_J), R_eff = R_I R_J/(R_I + R_J):
+#   hertz k_n = sqrt(2) k = {k_n:.17g} for every pair (F_e = k_n sqrt(R_eff) xi^3/2 = k sqrt(2 R_eff) xi^3/2)
+#   viscoelastic eta_n0 = 1.5 k_n A / m_eff (A = {A:.17g}): LAMMPS multiplies it by the pair's m_eff
+#   limit_damping: F_n >= 0, the native clamp
+#   linear_nohistory x_gt, mu = {mu:.17g}: beta = {beta:.17g} on time average over the pair's elastic head-on
+#     contact at v_ref = {vref:.6g}; the tangential damping grows as sqrt(xi) here
+)",
+        fmt::arg("types", types.types()),
+        fmt::arg("how", types.exact ? std::string("one per distinct radius: exact")
+                                    : fmt::format("bins of radius; m_eff within {:.3g} of the disks'",
+                                                  types.mass_residual)),
+        fmt::arg("k_n", e.law.k_n), fmt::arg("A", p.A()), fmt::arg("mu", e.law.mu),
+        fmt::arg("beta", p.beta()), fmt::arg("vref", e.law.v_ref));
+  }
   std::string in = fmt::format(
       R"(# granbench {version}: case {name} for LAMMPS (docs/lammps.md). Run in this folder:
 #   {command}            (or: mpirun -np N {command})
@@ -191,17 +398,9 @@ atom_style      hybrid sphere dipole
 boundary        {boundary} p
 comm_modify     vel yes
 read_data       {data}
-set             group all mass {mass:.17g}
-
-# The paper's law (sim/contact/laws/hertz_viscoelastic.hpp), equal radii R = {radius:.17g}:
-#   hertz k_n = sqrt(2) k = {k_n:.17g}         (F_e = k_n sqrt(R_eff) xi^3/2 = k sqrt(2 R_eff) xi^3/2)
-#   viscoelastic eta_n0 = 1.5 k_n A / m_eff = {eta:.17g}   (A = {A:.17g}, m_eff = R^2/2)
-#   limit_damping: F_n >= 0, the native clamp
-#   linear_nohistory x_gt = {xgt:.17g}, mu = {mu:.17g}: beta = {beta:.17g} on time average over an elastic head-on
-#     contact at v_ref = {vref:.6g} (xi_max = {xiref:.6g}); the tangential damping grows as sqrt(xi) here
-pair_style      granular
-pair_coeff      * * hertz {k_n:.17g} {eta:.17g} damping viscoelastic tangential linear_nohistory {xgt:.17g} {mu:.17g} limit_damping
-
+{mass_line}
+{law_block}pair_style      granular
+{pair_coeffs}
 neighbor        0.3 bin
 neigh_modify    delay 0 every 1 check yes
 
@@ -210,16 +409,35 @@ fix             gbIntegrate all nve/sphere update dipole disc
 fix             gbPlane all enforce2d
 )",
       fmt::arg("version", gb::version), fmt::arg("name", c.name), fmt::arg("command", e.command),
-      fmt::arg("boundary", walls ? "f f" : "m m"), fmt::arg("data", lammps_data_name), fmt::arg("mass", r2),
-      fmt::arg("radius", radius), fmt::arg("k_n", e.law.k_n), fmt::arg("eta", e.law.eta_n0),
-      fmt::arg("A", p.A()), fmt::arg("xgt", e.law.x_gt), fmt::arg("mu", e.law.mu), fmt::arg("beta", p.beta()),
-      fmt::arg("vref", e.law.v_ref), fmt::arg("xiref", e.law.xi_ref));
-  if (walls) {
+      fmt::arg("boundary", walls ? "f f" : "m m"), fmt::arg("data", lammps_data_name),
+      fmt::arg("mass_line", mass_line), fmt::arg("law_block", law_block),
+      fmt::arg("pair_coeffs", pair_coeffs));
+  if (walls && !unequal) {
     in += fmt::format(
         "# specular walls: a disk's edge at the wall is its centre at R from it; wall/reflect mirrors the\n"
         "# position and reverses the normal velocity after the drift, as the native wall\n"
         "fix             gbWalls all wall/reflect xlo {0:.17g} xhi {1:.17g} ylo {0:.17g} yhi {2:.17g}\n",
         radius, c.box.width - radius, c.box.height - radius);
+  } else if (walls) {
+    // One wall/reflect per group of types, its planes at the group's radius (exact while every group has
+    // one radius; else within types.wall_residual sigma of each disk's).
+    in += fmt::format(
+        "# specular walls: a disk's edge at the wall is its centre at R from it; wall/reflect mirrors the\n"
+        "# position and reverses the normal velocity after the drift, as the native wall. One per group of\n"
+        "# types, the planes at the group's radius ({})\n",
+        types.wall_residual == 0.0 ? std::string("each group has one radius: exact")
+                                   : fmt::format("within {:.3g} sigma of each disk's", types.wall_residual));
+    for (std::size_t g = 0; g < types.wall_groups(); ++g) {
+      std::string members;
+      for (std::size_t ty = 0; ty < types.types(); ++ty)
+        if (types.wall_group_of[ty] == static_cast<int>(g) + 1) members += fmt::format(" {}", ty + 1);
+      const double rg = types.wall_radius[g];
+      in += fmt::format(
+          "group           gbWall{0} type{1}\n"
+          "fix             gbWalls{0} gbWall{0} wall/reflect xlo {2:.17g} xhi {3:.17g} ylo {2:.17g} yhi "
+          "{4:.17g}\n",
+          g + 1, members, rg, c.box.width - rg, c.box.height - rg);
+    }
   }
   if (field.on) {
     // sim/field.hpp, reduced units (sigma/tau^2; x, y from the box's corner, which is LAMMPS's origin):
@@ -248,10 +466,10 @@ compute         gbEP all reduce sum v_gbEp
 # The observables (sim/simulation.hpp), before the centre-of-mass correction the importer applies
 compute         gbW all property/atom omegaz
 variable        gbEt atom 0.5*mass*(vx*vx+vy*vy)
-variable        gbEr atom 0.25*mass*{r2:.17g}*c_gbW*c_gbW
+variable        gbEr atom 0.25*mass*{r2}*c_gbW*c_gbW
 variable        gbPxa atom mass*vx
 variable        gbPya atom mass*vy
-variable        gbLa atom mass*(x*vy-y*vx)+0.5*mass*{r2:.17g}*c_gbW
+variable        gbLa atom mass*(x*vy-y*vx)+0.5*mass*{r2}*c_gbW
 variable        gbMxa atom mass*x
 variable        gbMya atom mass*y
 compute         gbET all reduce sum v_gbEt
@@ -277,7 +495,8 @@ variable        gbNextOF equal v_gbNextO-(v_gbNextO>v_gbNextF)*(v_gbNextO-v_gbNe
 variable        gbNext equal v_gbNextOF-(v_gbNextOF>{total})*(step<{total})*(v_gbNextOF-{total})
 fix             gbObs all print v_gbNext {line} append {obs} screen no
 )",
-      fmt::arg("r2", r2), fmt::arg("dt", dt), fmt::arg("oe", e.observe_every), fmt::arg("fe", e.frame_every),
+      fmt::arg("r2", unequal ? std::string("q") : fmt::format("{:.17g}", r2)), fmt::arg("dt", dt),
+      fmt::arg("oe", e.observe_every), fmt::arg("fe", e.frame_every),
       fmt::arg("fe_or_oe", e.frame_every > 0 ? e.frame_every : e.observe_every), fmt::arg("total", e.steps),
       fmt::arg("line", print_line), fmt::arg("obs", lammps_observables_name),
       fmt::arg("columns", obs_columns));
@@ -286,6 +505,17 @@ fix             gbObs all print v_gbNext {line} append {obs} screen no
         "dump            gbFrames all custom {} {} {}\n"
         "dump_modify     gbFrames sort id format float %.17g\n",
         e.frame_every, lammps_frames_name, dump_columns);
+  }
+  if (unequal) {
+    // The contacts and the largest overlap need each pair's radii: the pairs within R_i + R_j (ids and centre
+    // distance), dumped at the native rows; the importer keeps those with R_i + R_j - d > 0, the native test.
+    in += fmt::format(
+        "\n# unequal radii: the touching pairs at every row, for contacts and max_overlap (the importer)\n"
+        "compute         gbTouchIds all property/local patom1 patom2 cutoff radius\n"
+        "compute         gbTouchDist all pair/local dist cutoff radius\n"
+        "dump            gbTouch all local 1 {} c_gbTouchIds[1] c_gbTouchIds[2] c_gbTouchDist\n"
+        "dump_modify     gbTouch every v_gbNext first yes format float %.17g\n",
+        lammps_contacts_name);
   }
   in += fmt::format("thermo_style    custom step ke\nthermo          0\nrun             {}\n", e.steps);
   if (!last_recorded && e.frame_every > 0) {
@@ -305,6 +535,7 @@ fix             gbObs all print v_gbNext {line} append {obs} screen no
                          {"case", c.name},
                          {"n", e.n},
                          {"radius", radius},
+                         {"types", types.types()},
                          {"box_width", c.box.width},
                          {"box_height", c.box.height},
                          {"walls", walls},
@@ -323,6 +554,15 @@ fix             gbObs all print v_gbNext {line} append {obs} screen no
                            {"mu", e.law.mu},
                            {"v_ref", e.law.v_ref},
                            {"xi_ref", e.law.xi_ref}}}};
+  if (unequal) {
+    // the importer's radii (trajectory.h5 /parameters/radius) and the mapping's residuals
+    meta["radii"] = ic.radius;
+    meta["lammps"]["type_radius"] = types.radius;
+    meta["lammps"]["types_exact"] = types.exact;
+    meta["lammps"]["mass_residual"] = types.mass_residual;
+    meta["lammps"]["wall_radius"] = types.wall_radius;
+    meta["lammps"]["wall_residual"] = types.wall_residual;
+  }
   core::write_text_atomically(dir / lammps_meta_name, meta.dump(2) + "\n");
   core::write_text_atomically(
       dir / "README", fmt::format("Case {} for LAMMPS (granbench {}, docs/lammps.md). In this folder:\n  {}\n"
@@ -442,6 +682,16 @@ LammpsImport import_lammps(const std::filesystem::path& dir, const std::filesyst
     throw IoError(fmt::format("{}: {} (expected the file `granbench run --engine lammps --export` writes)",
                               meta_path.string(), e.what()));
   }
+  if (meta.value("schema", "") == "granbench-lammps-pairs/1") {
+    // a [pairs] case's export: pairs.csv, no trajectory
+    const auto pr = import_lammps_pairs(dir, out_dir);
+    LammpsImport r;
+    r.pairs = pr.file;
+    r.rows = pr.collisions;
+    r.complete = true;
+    r.lammps_version = pr.lammps_version;
+    return r;
+  }
   if (meta.value("schema", "") != "granbench-lammps/1")
     throw IoError(fmt::format("{}: schema: expected \"granbench-lammps/1\"", meta_path.string()));
   std::size_t n = 0;
@@ -470,6 +720,21 @@ LammpsImport import_lammps(const std::filesystem::path& dir, const std::filesyst
     throw IoError(fmt::format("{}: n, dt, radius and the intervals must be positive", meta_path.string()));
   header.n_disks = n;
   header.radius.assign(n, radius);
+  const bool unequal = meta.contains("radii");
+  if (unequal) {
+    try {
+      header.radius = meta.at("radii").get<std::vector<double>>();
+    } catch (const nlohmann::json::exception& e) {
+      throw IoError(fmt::format("{}: radii: {}", meta_path.string(), e.what()));
+    }
+    if (header.radius.size() != n)
+      throw IoError(
+          fmt::format("{}: radii: {} values for n = {}", meta_path.string(), header.radius.size(), n));
+  }
+  // With unequal radii, contacts and max_overlap per row from the touching pairs (step -> (contacts, overlap)).
+  const std::map<std::int64_t, std::pair<double, double>> touching =
+      unequal ? read_touching(dir / lammps_contacts_name, header.radius)
+              : std::map<std::int64_t, std::pair<double, double>>{};
   header.case_toml = read_text(dir / "case.toml");
   header.code_version = gb::version;
   header.dt = dt;
@@ -502,7 +767,9 @@ LammpsImport import_lammps(const std::filesystem::path& dir, const std::filesyst
     const auto obs_path = dir / lammps_observables_name;
     std::ifstream obs(obs_path);
     if (!obs) throw IoError(fmt::format("{}: cannot read the file (LAMMPS's fix print)", obs_path.string()));
-    const double mass_total = static_cast<double>(n) * radius * radius;
+    double mass_total = 0.0;
+    for (const double r : header.radius)
+      mass_total += r * r;
     std::size_t line_no = 0;
     for (std::string s; std::getline(obs, s);) {
       ++line_no;
@@ -533,6 +800,15 @@ LammpsImport import_lammps(const std::filesystem::path& dir, const std::filesyst
       // overlap there is no contact, as natively.
       const double overlap = 2.0 * radius - v[9];
       r.v = {v[1], v[2], px, py, l_cm, overlap > 0.0 ? 0.5 * v[8] : 0.0, std::max(0.0, overlap), v[10]};
+      if (unequal) {
+        const auto it = touching.find(step);
+        if (it == touching.end()) {
+          throw IoError(fmt::format("{}: no entry for step {} (the observations' step {})",
+                                    (dir / lammps_contacts_name).string(), step, step));
+        }
+        r.v[5] = it->second.first;
+        r.v[6] = it->second.second;
+      }
       rows.push_back(r);
     }
   }
@@ -609,13 +885,11 @@ std::optional<std::filesystem::path> find_program(const std::string& name, const
   return std::nullopt;
 }
 
-namespace {
-
 // Runs argv in `dir` with stdout and stderr to `log`; returns the exit status (128 + signal when killed).
 // With `stop` set while it runs (SIGINT to a pipeline or suite), the child gets SIGINT (LAMMPS, or mpirun,
 // which passes it to its ranks) and the status is 130.
-int run_in(const std::vector<std::string>& argv, const std::filesystem::path& dir,
-           const std::filesystem::path& log, const std::atomic<bool>* stop) {
+int run_program(const std::vector<std::string>& argv, const std::filesystem::path& dir,
+                const std::filesystem::path& log, const std::atomic<bool>* stop) {
   std::vector<char*> args;
   std::vector<std::string> copy = argv;
   for (auto& a : copy)
@@ -669,7 +943,7 @@ int run_in(const std::vector<std::string>& argv, const std::filesystem::path& di
   return 128 + WTERMSIG(status);
 }
 
-std::string error_lines(const std::filesystem::path& log) {
+std::string lammps_error_lines(const std::filesystem::path& log) {
   std::ifstream in(log);
   std::string out, s;
   while (std::getline(in, s))
@@ -677,10 +951,7 @@ std::string error_lines(const std::filesystem::path& log) {
   return out;
 }
 
-}  // namespace
-
-LammpsRun run_lammps(const core::Case& c, const std::filesystem::path& out_dir, int np,
-                     const std::atomic<bool>* stop) {
+std::vector<std::string> lammps_argv(int np) {
   if (np < 1) throw InputError(fmt::format("--np {}: expected at least 1 MPI rank", np));
   const char* path_env = std::getenv("PATH");
   const std::string path = path_env != nullptr ? path_env : "";
@@ -691,35 +962,40 @@ LammpsRun run_lammps(const core::Case& c, const std::filesystem::path& out_dir, 
         "--engine lammps: no `lmp` on PATH: install LAMMPS (Debian: `apt-get install lammps`, which gives "
         "/usr/bin/lmp), or use --engine lammps --export DIR and run LAMMPS elsewhere"));
   }
-  std::optional<std::filesystem::path> mpirun;
+  std::vector<std::string> argv;
   if (np > 1) {
-    mpirun = find_program("mpirun", path);
+    const auto mpirun = find_program("mpirun", path);
     if (!mpirun) {
       throw InputError(fmt::format(
           "--np {}: no `mpirun` on PATH: install OpenMPI (Debian: `apt-get install openmpi-bin`)", np));
     }
+    argv = {mpirun->string(), "-np", std::to_string(np)};
   }
-  LammpsRun r;
-  r.lmp = lmp->string();
-  const auto dir = out_dir / "lammps";
-  for (const auto name : {lammps_frames_name, lammps_observables_name, lammps_log_name})
-    std::filesystem::remove(dir / name);
-  r.exported = export_lammps(c, dir);
-  std::vector<std::string> argv;
-  if (mpirun) argv = {mpirun->string(), "-np", std::to_string(np)};
   for (const auto& a : {lmp->string(), std::string("-in"), std::string(lammps_input_name),
                         std::string("-log"), std::string(lammps_log_name)})
     argv.push_back(a);
+  return argv;
+}
+
+LammpsRun run_lammps(const core::Case& c, const std::filesystem::path& out_dir, int np,
+                     const std::atomic<bool>* stop) {
+  LammpsRun r;
+  const std::vector<std::string> argv = lammps_argv(np);
+  r.lmp = argv[np > 1 ? 3 : 0];
+  const auto dir = out_dir / "lammps";
+  for (const auto name : {lammps_frames_name, lammps_observables_name, lammps_log_name, lammps_contacts_name})
+    std::filesystem::remove(dir / name);
+  r.exported = export_lammps(c, dir);
   const auto t0 = std::chrono::steady_clock::now();
   const auto screen = dir / lammps_screen_name;
-  const int status = run_in(argv, dir, screen, stop);
+  const int status = run_program(argv, dir, screen, stop);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (status == 130 && stop != nullptr && stop->load()) {
     r.interrupted = true;  // nothing imported: a cut-short run is no engine's result
     return r;
   }
   if (status != 0) {
-    const std::string errors = error_lines(screen);
+    const std::string errors = lammps_error_lines(screen);
     throw std::runtime_error(fmt::format("{} exited with status {}{}{} (see {} and {})", argv[0], status,
                                          errors.empty() ? "" : ": ", errors, screen.string(),
                                          (dir / lammps_log_name).string()));

@@ -33,6 +33,8 @@ inline constexpr std::string_view lammps_frames_name = "frames.lammpstrj";
 inline constexpr std::string_view lammps_observables_name = "observables.lammps";
 inline constexpr std::string_view lammps_log_name = "log.lammps";
 inline constexpr std::string_view lammps_screen_name = "screen.lammps";
+// With unequal radii: the touching pairs (ids and centre distance) at every observation (dump local).
+inline constexpr std::string_view lammps_contacts_name = "contacts.lammpstrj";
 
 // The paper's law (sim/contact/laws/hertz_viscoelastic.hpp) in LAMMPS's `pair_style granular` terms, for
 // disks of one radius R (mass R^2, reduced units), m_eff = R^2/2, R_eff = R/2:
@@ -54,6 +56,33 @@ struct LammpsLaw {
   double sqrt_xi_mean = 0.0;  // <sqrt(xi)> over the reference contact
 };
 LammpsLaw lammps_law(double A, double beta, double mu, double radius, double v_ref);
+// The same for one pair of types of unequal radii: m_eff = m_i m_j/(m_i + m_j) (masses R^2), R_eff = R_i R_j/(R_i
+// + R_j). The elastic k_n = sqrt(2) k holds for every pair (LAMMPS's hertz and the native law both scale with
+// sqrt(R_eff)); the damping needs eta_n0 = 1.5 k_n A / m_eff per pair (LAMMPS multiplies it by the pair's m_eff,
+// the native damping has no mass), and x_gt the pair's own reference contact.
+LammpsLaw lammps_pair_law(double A, double beta, double mu, double m_eff, double r_eff, double v_ref);
+
+// Disks of unequal radii as LAMMPS atom types (docs/lammps.md, "Unequal radii"): one type per distinct radius
+// while there are at most max_types of them (the mapping is then exact), otherwise max_types bins of equal
+// width in radius, each type's radius the midpoint of its members' range (its mass that radius squared).
+// Specular walls are a wall/reflect per group of types, its planes at the group's radius (one group per type
+// up to max_wall_groups types, contiguous runs of types beyond): the cost of the walls grows with the number
+// of groups.
+inline constexpr std::size_t lammps_max_types = 64;
+inline constexpr std::size_t lammps_max_wall_groups = 8;
+struct RadiusTypes {
+  std::vector<int> type_of;         // per disk, 1..types()
+  std::vector<double> radius;       // per type (index type - 1), sigma
+  std::vector<int> wall_group_of;   // per type, 1..wall groups
+  std::vector<double> wall_radius;  // per wall group, sigma: its plane's distance from the box's edge
+  bool exact = true;                // one radius per type
+  double mass_residual = 0.0;       // max over disks |R_i^2 - R_type^2| / R_type^2 (0 when exact)
+  double wall_residual = 0.0;       // max over disks |R_i - wall radius of its group|, sigma
+  std::size_t types() const { return radius.size(); }
+  std::size_t wall_groups() const { return wall_radius.size(); }
+};
+RadiusTypes radius_types(const std::vector<double>& radii, std::size_t max_types = lammps_max_types,
+                         std::size_t max_wall_groups = lammps_max_wall_groups);
 
 struct LammpsExport {
   std::filesystem::path dir, input, data;
@@ -63,15 +92,22 @@ struct LammpsExport {
   std::int64_t steps = 0;
   std::int64_t observe_every = 0;
   std::int64_t frame_every = 0;  // 0: no frames
-  LammpsLaw law;
+  LammpsLaw law;                 // of type pair 1-1 (the only one with equal radii)
+  RadiusTypes types;             // one type when every disk has one radius
 };
 
 // Writes the export folder for `c` (created if needed). A [field] becomes `fix addforce` with atom-style
 // variables (sim/field.hpp's force; E_P a compute reduce of the potential's per-atom variable). Throws InputError, naming the key,
 // for what this mapping cannot express: another law than hertz_viscoelastic (model.law), a [pairs] or an
-// experiment case, unequal radii (initial: the damping's m_eff and the max_overlap observable assume one
-// radius).
+// experiment case (their sides are plain cases: pipeline/experiment.hpp runs them). Unequal radii become atom
+// types (RadiusTypes), with the contacts and the largest overlap from a local dump of the touching pairs
+// (lammps_contacts_name) that the importer measures with each disk's radius.
 LammpsExport export_lammps(const core::Case& c, const std::filesystem::path& dir);
+
+// What any case needs for LAMMPS, else InputError naming the case file and key: model.law =
+// "hertz_viscoelastic", run.integrator = "verlet" (LAMMPS's fix nve/sphere), and a fixed step (run.dt =
+// "adaptive" has no LAMMPS equivalent: fix dt/reset bounds a step's displacement, not the contact time).
+void check_lammps_run(const core::Case& c);
 
 // One frame of a LAMMPS text dump (dump custom), its atoms sorted by id and ids 1..n (LAMMPS id k+1 is the
 // case's disk k, in input order). angle is atan2(muy, mux) in (-pi, pi] when the dump has the dipole (0
@@ -103,15 +139,30 @@ struct LammpsImport {
   std::size_t rows = 0;
   bool complete = false;  // LAMMPS reached the case's last step
   std::string lammps_version;
+  std::filesystem::path
+      pairs;  // a [pairs] case's export: out_dir/pairs.csv (rows = its collisions; no trajectory)
 };
 
 // Converts what LAMMPS wrote in the export folder `dir` into out_dir/trajectory.h5 and observables.csv (the
 // formats of a native run; /parameters@engine = "lammps", @engine_version LAMMPS's). A run that stopped early
-// gives /parameters@complete = 0. Throws IoError naming the file for missing or malformed output.
+// gives /parameters@complete = 0. Throws IoError naming the file for missing or malformed output. A [pairs]
+// case's export (export_lammps_pairs) is imported by import_lammps_pairs: `pairs` is then set.
 LammpsImport import_lammps(const std::filesystem::path& dir, const std::filesystem::path& out_dir);
 
 // `name` on the search path `path` (a PATH value), or nullopt.
 std::optional<std::filesystem::path> find_program(const std::string& name, const std::string& path);
+
+// The command that runs in.granbench in its folder: `lmp -in in.granbench -log log.lammps`, under
+// `mpirun -np np` when np > 1. A missing lmp (or mpirun) is InputError naming the Debian package to install.
+std::vector<std::string> lammps_argv(int np);
+
+// Runs argv in `dir` with stdout and stderr to `log`; the exit status (128 + signal when killed). With `stop`
+// set while it runs, the child gets SIGINT and the status is 130.
+int run_program(const std::vector<std::string>& argv, const std::filesystem::path& dir,
+                const std::filesystem::path& log, const std::atomic<bool>* stop);
+
+// LAMMPS's `ERROR` lines in `log`, joined by " | " ("" when none).
+std::string lammps_error_lines(const std::filesystem::path& log);
 
 struct LammpsRun {
   LammpsExport exported;
@@ -128,5 +179,46 @@ struct LammpsRun {
 // `interrupted`.
 LammpsRun run_lammps(const core::Case& c, const std::filesystem::path& out_dir, int np,
                      const std::atomic<bool>* stop = nullptr);
+
+// --- [pairs] cases (sim/pairs.hpp) in LAMMPS ----------------------------------------------------------------
+//
+// Every collision of the case (sim::draw_pairs, then the 3 head-on calibrations: sim::collide_pairs's order)
+// set up exactly as sim::collide sets it (two unit disks, the native dt, the start gap 3 v dt), one after the
+// other in one LAMMPS input (`clear` between them; each its own timestep and law, x_gt at v_ref = v), each run
+// until the disks touch and then until they separate (fix halt on the centre distance, checked every step:
+// the native loop's stop). The state at separation (write_dump) is converted into the native pairs.csv.
+// The export folder holds in.granbench, data.pair<k> per collision, case.toml, granbench-lammps.json (the
+// collisions' draws, steps and initial states); LAMMPS writes pairs.lammpstrj and log.lammps there.
+inline constexpr std::string_view lammps_pairs_dump_name = "pairs.lammpstrj";
+
+struct LammpsPairsExport {
+  std::filesystem::path dir, input;
+  std::string command;
+  std::size_t collisions = 0;
+};
+// Throws InputError naming the case file and key for what the mapping cannot express (check_lammps_run but
+// for run.dt = "adaptive", which sim::collide takes as the auto step).
+LammpsPairsExport export_lammps_pairs(const core::Case& c, const std::filesystem::path& dir);
+
+struct LammpsPairsImport {
+  std::filesystem::path file;  // out_dir/pairs.csv
+  std::size_t collisions = 0;
+  std::string lammps_version;
+};
+// What LAMMPS wrote in the export folder `dir` -> out_dir/pairs.csv (sim::run_pairs's format; the comment
+// line names the engine). IoError for missing or malformed output; NumericalError naming the collision when
+// a pair did not separate within its steps.
+LammpsPairsImport import_lammps_pairs(const std::filesystem::path& dir, const std::filesystem::path& out_dir);
+
+struct LammpsPairsRun {
+  LammpsPairsExport exported;
+  LammpsPairsImport imported;
+  double seconds = 0.0;
+  bool interrupted = false;
+};
+// Exports `c` to out_dir/lammps/, runs lmp there (one rank: each collision is two disks), imports into
+// out_dir/pairs.csv.
+LammpsPairsRun run_lammps_pairs(const core::Case& c, const std::filesystem::path& out_dir,
+                                const std::atomic<bool>* stop = nullptr);
 
 }  // namespace gb::engine

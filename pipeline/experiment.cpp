@@ -18,6 +18,7 @@
 #include "core/error.hpp"
 #include "core/trajectory.hpp"
 #include "core/version.hpp"
+#include "engine/lammps.hpp"
 #include "pipeline/film.hpp"
 #include "pipeline/process.hpp"
 #include "piv/detect.hpp"
@@ -259,6 +260,13 @@ PipelineResult run_experiment(const core::Case& c, const fs::path& out_dir, cons
   };
   const std::string where = c.file.string();
   const auto& e = c.experiment;
+  if (control.side_engine != "native") {
+    const std::string unavailable = engine_unavailable(control.side_engine);
+    if (!unavailable.empty()) {
+      throw InputError(
+          fmt::format("{}: the model sides' engine \"{}\": {}", where, control.side_engine, unavailable));
+    }
+  }
   fs::create_directories(out_dir);
   core::write_text_atomically(out_dir / "case.toml", c.resolved_toml());
   PipelineResult result;
@@ -446,13 +454,18 @@ PipelineResult run_experiment(const core::Case& c, const fs::path& out_dir, cons
   stage_s["prepare"] = seconds_since(t);
 
   t = clock::now();
+  const bool lammps_sides = control.side_engine == "lammps";
   if (!control.executable.empty()) {
     std::vector<Command> commands;
     for (const auto& r : runs) {
-      commands.push_back({{control.executable.string(), "run", (r.dir / "case.toml").string(), "--out",
-                           r.dir.string(), "--quiet"},
-                          r.dir / "log.txt",
-                          r.label});
+      std::vector<std::string> argv = {control.executable.string(),
+                                       "run",
+                                       (r.dir / "case.toml").string(),
+                                       "--out",
+                                       r.dir.string(),
+                                       "--quiet"};
+      if (lammps_sides) argv.insert(argv.end(), {"--engine", "lammps"});
+      commands.push_back({argv, r.dir / "log.txt", r.label});
     }
     const int jobs = control.threads > 0 ? control.threads : 1;
     const auto codes = run_commands(commands, jobs, control.stop, log);
@@ -465,16 +478,27 @@ PipelineResult run_experiment(const core::Case& c, const fs::path& out_dir, cons
     }
   } else {
     for (const auto& r : runs) {
-      sim::RunControl rc;
-      rc.stop = control.stop;
-      const auto rr = sim::run_case(r.c, r.dir, rc);
-      if (rr.interrupted) result.interrupted = true;
+      if (lammps_sides) {
+        const auto lr = engine::run_lammps(r.c, r.dir, 1, control.stop);
+        if (lr.interrupted) result.interrupted = true;
+        if (!lr.interrupted && !lr.imported.complete) {
+          throw NumericalError(
+              fmt::format("{}: the model run {} in LAMMPS stopped before its last step (see {})", where,
+                          r.label, (r.dir / "lammps").string()));
+        }
+      } else {
+        sim::RunControl rc;
+        rc.stop = control.stop;
+        const auto rr = sim::run_case(r.c, r.dir, rc);
+        if (rr.interrupted) result.interrupted = true;
+      }
       if (result.interrupted) break;
     }
   }
   stage_s["run"] = seconds_since(t);
-  log(fmt::format("run: {} model runs ({} sides, {} ensemble members) in {:.1f} s", runs.size(),
-                  runs.size() - static_cast<std::size_t>(e.ensemble), e.ensemble, stage_s["run"]));
+  log(fmt::format("run: {} model runs ({} sides, {} ensemble members{}) in {:.1f} s", runs.size(),
+                  runs.size() - static_cast<std::size_t>(e.ensemble), e.ensemble,
+                  lammps_sides ? ", LAMMPS" : "", stage_s["run"]));
   if (!result.interrupted && c.film.enabled) {
     const auto fs_ = film_and_piv(runs.front().c, runs.front().dir);
     stage_s["render_model"] = fs_.render_s;

@@ -32,6 +32,11 @@ struct PipelineControl {
   // once more by that engine into RUN_DIR/engines/<engine>/ (with one MPI rank). true: not run, the targets
   // score skipped (`--native-only`: make test's gate, whose time budget a LAMMPS run would exceed).
   bool native_only = false;
+  // The engine of an experiment case's model sides (every side but the experiment: model, the
+  // [experiment.models.<name>] sides, true_state, the ensemble): "native", or "lammps" (each side a plain case
+  // from its CSV, run by engine::run_lammps with one MPI rank into the side's folder; docs/lammps.md). Not
+  // available: InputError before anything runs.
+  std::string side_engine = "native";
 };
 
 // The second engines' stage of a pipeline: for each engine of compare::engines_wanted(c), the case run by it

@@ -9,7 +9,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <numbers>
+#include <random>
 #include <sstream>
 
 #include "../common/temp_dir.hpp"
@@ -19,6 +21,7 @@
 #include "engine/lammps.hpp"
 #include "sim/collide.hpp"
 #include "sim/field.hpp"
+#include "sim/pairs.hpp"
 #include "sim/run.hpp"
 
 namespace {
@@ -268,14 +271,89 @@ TEST_F(LammpsEngine, ARunThatStoppedEarlyIsIncomplete) {
 
 // --- what the mapping refuses --------------------------------------------------------------------------------
 
-TEST_F(LammpsEngine, UnequalRadiiAreRefusedNamingTheKey) {
-  const auto unequal = gb::core::load_case(
-      two_disk_case("0,9.0,10.0,1.6e-4,0.0,0.0,1.0\n1,11.5,10.0,-1.6e-4,0.0,0.0,0.9\n", "t_end = 60.0\n"));
-  try {
-    gb::engine::export_lammps(unequal, dir_ / "a");
-    FAIL() << "no error";
-  } catch (const gb::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("initial: disk 1 has radius 0.9"), std::string::npos) << e.what();
+// --- unequal radii ------------------------------------------------------------------------------------------
+
+TEST(LammpsTypes, DistinctRadiiAreExactTypesAndManyAreBinsWithinTheirWidth) {
+  // Up to max_types distinct radii: one type each, in ascending order, nothing approximated.
+  const auto exact = gb::engine::radius_types({1.0, 0.7, 1.0, 0.85}, 64, 8);
+  EXPECT_TRUE(exact.exact);
+  EXPECT_EQ(exact.radius, (std::vector<double>{0.7, 0.85, 1.0}));
+  EXPECT_EQ(exact.type_of, (std::vector<int>{3, 1, 3, 2}));
+  EXPECT_EQ(exact.wall_radius, exact.radius);
+  EXPECT_EQ(exact.mass_residual, 0.0);
+  EXPECT_EQ(exact.wall_residual, 0.0);
+  // 1000 radii uniform in [0.999, 1] (the apparatus's radius_spread = 0.001): 64 bins of width w = 1.5625e-5.
+  // A disk's radius is within w/2 of its bin's midpoint, so |R^2 - R_t^2| / R_t^2 <= w (2 R + w/2) / (2 R_t^2),
+  // about w; the 8 wall groups span 8 bins each, so a wall plane is within 4 w of a disk's radius.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> radius_of(0.999, 1.0);
+  std::vector<double> radii(1000);
+  for (auto& r : radii)
+    r = radius_of(rng);
+  const auto binned = gb::engine::radius_types(radii, 64, 8);
+  EXPECT_FALSE(binned.exact);
+  ASSERT_EQ(binned.types(), 64u);
+  ASSERT_EQ(binned.wall_groups(), 8u);
+  const double w =
+      (*std::max_element(radii.begin(), radii.end()) - *std::min_element(radii.begin(), radii.end())) / 64.0;
+  EXPECT_LE(binned.mass_residual, w * 1.0001 / 0.999);
+  EXPECT_GT(binned.mass_residual, 0.5 * w);  // the bound is reached, not far above
+  EXPECT_LE(binned.wall_residual, 4.0 * w * 1.0001);
+  for (std::size_t i = 0; i < radii.size(); ++i)
+    ASSERT_LE(std::abs(radii[i] - binned.radius[static_cast<std::size_t>(binned.type_of[i] - 1)]),
+              0.5 * w * 1.0001);
+}
+
+TEST_F(LammpsEngine, UnequalRadiiGetTheDampingOfTheirPairsReducedMass) {
+  // Radii 1 and 0.7 (masses 1 and 0.49): types 1 (0.7) and 2 (1). The native damping
+  // (3/2) k sqrt(2 R*) A sqrt(xi) dxi/dt has no mass; LAMMPS's multiplies eta_n0 by the pair's m_eff, so
+  // eta_n0(I, J) = 1.5 k_n A / m_eff(I, J): 7.5 for 1-1 (m_eff 1/2, the unit disks' value), 3.75 / 0.245 for
+  // 0.7-0.7 and 3.75 / (0.49 / 1.49) for the mixed pair. An export that ignored the radii would write 7.5 for all.
+  const auto c = gb::core::load_case(
+      two_disk_case("0,9.0,10.0,1.6e-4,0.0,0.0,1.0\n1,10.75,10.0,-1.6e-4,0.0,0.0,0.7\n", "t_end = 60.0\n"));
+  const auto e = gb::engine::export_lammps(c, dir_ / "a");
+  ASSERT_EQ(e.types.types(), 2u);
+  std::ifstream in(e.input);
+  std::map<std::string, double> eta;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream ls(line);
+    std::string word, i, j, hertz;
+    double k_n = 0.0, eta_n0 = 0.0;
+    if (ls >> word >> i >> j >> hertz >> k_n >> eta_n0 && word == "pair_coeff") {
+      EXPECT_DOUBLE_EQ(k_n, 0.25);  // the elastic part scales as sqrt(R_eff) in both codes
+      eta[i + " " + j] = eta_n0;
+    }
+  }
+  ASSERT_EQ(eta.size(), 3u);
+  EXPECT_DOUBLE_EQ(eta["2 2"], 7.5);
+  EXPECT_DOUBLE_EQ(eta["1 1"], 7.5 / 0.49);
+  EXPECT_DOUBLE_EQ(eta["1 2"], 3.75 / (0.49 / 1.49));
+  // the masses are R^2 per disk (the data file's q), the walls one plane per radius
+  std::ifstream data(e.data);
+  std::stringstream text;
+  text << data.rdbuf();
+  EXPECT_NE(
+      text.str().find("2 1 10.75 10 0 1.3999999999999999 0.31830988618379069 0.48999999999999994 1 0 0"),
+      std::string::npos)
+      << text.str();
+}
+
+TEST_F(LammpsEngine, AnAdaptiveStepAndOtherIntegratorsAreRefusedNamingTheKey) {
+  // LAMMPS has velocity Verlet only, and fix dt/reset is no contact-time rule: the export must refuse both
+  // rather than run another step or scheme.
+  const std::string rows = "0,9.0,10.0,1.6e-4,0.0,0.0,1.0\n1,11.5,10.0,-1.6e-4,0.0,0.0,1.0\n";
+  for (const auto& [run, key] : std::vector<std::pair<std::string, std::string>>{
+           {"t_end = 60.0\ndt = \"adaptive\"\n", "run.dt = \"adaptive\""},
+           {"t_end = 60.0\nintegrator = \"gear5\"\n", "run.integrator = \"gear5\""}}) {
+    const auto file = two_disk_case(rows, run);
+    const auto c = gb::core::load_case(file);
+    try {
+      gb::engine::export_lammps(c, dir_ / "a");
+      FAIL() << "no error for " << key;
+    } catch (const gb::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(file.string() + ": " + key), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir_ / "a" / gb::engine::lammps_input_name));
   }
 }
 
@@ -336,6 +414,147 @@ TEST_F(LammpsEngine, AHeadOnCollisionInLammpsGivesTheNativeRestitution) {
   // The disks separated and momentum is conserved (observables read back through the importer).
   EXPECT_EQ(t.observable("contacts").value.back(), 0.0);
   EXPECT_NEAR(t.observable("momentum_x").value.back(), 0.0, 1e-18);
+}
+
+TEST_F(LammpsEngine, AHeadOnCollisionOfUnequalDisksGivesTheNativeRestitution) {
+  const char* path = std::getenv("PATH");
+  if (!gb::engine::find_program("lmp", path != nullptr ? path : "")) {
+    GTEST_SKIP() << "lmp not found on PATH: install Debian's `lammps` to run this test";
+  }
+  // Radii 1 and 0.7 at v = 3.2e-4, the auto dt: eps_n of the native run against LAMMPS's, to the agreement of
+  // two unit disks (0.40 %, LAMMPS's first-order damping; docs/performance.md), with a tolerance of 0.5 %.
+  const auto c =
+      gb::core::load_case(two_disk_case("0,9.0,10.0,1.6e-4,0.0,0.0,1.0\n1,10.705,10.0,-1.6e-4,0.0,0.0,0.7\n",
+                                        "t_end = 96.0\nobserve_interval = 0.5\nframe_interval = 96.0\n"));
+  gb::sim::run_case(c, dir_ / "native");
+  const auto r = gb::engine::run_lammps(c, dir_ / "run", 1);
+  ASSERT_TRUE(r.imported.complete);
+  const auto eps_of = [](const fs::path& file) {
+    const gb::core::TrajectoryReader t(file);
+    EXPECT_EQ(t.n_frames(), 2u);
+    const auto before = t.frame(0), after = t.frame(t.n_frames() - 1);
+    return -(after.vx[0] - after.vx[1]) / (before.vx[0] - before.vx[1]);
+  };
+  const double eps_native = eps_of(dir_ / "native" / "trajectory.h5");
+  const double eps_lammps = eps_of(dir_ / "run" / "trajectory.h5");
+  RecordProperty("eps_n_lammps", fmt::format("{:.6f}", eps_lammps));
+  RecordProperty("eps_n_native", fmt::format("{:.6f}", eps_native));
+  EXPECT_NEAR(eps_lammps, eps_native, 0.005 * eps_native);
+  // Unequal disks are not unit disks: the native eps_n differs from two unit disks' at the same speed
+  // (the contact's time scale goes as (m_eff / k*)^{2/5}), so the agreement says the radii were mapped.
+  gb::sim::CollisionSetup unit;
+  unit.v = 3.2e-4;
+  EXPECT_GT(std::abs(eps_native - gb::sim::collide(unit).eps_n), 0.02 * eps_native);
+  // The observables with each disk's radius: the largest overlap of the contact agrees with the native one
+  // (the overlap 1.7 - d, where 2 - d would be 0.3 sigma off), one contact at most, none at the end; the
+  // momentum m_0 v_0 + m_1 v_1 = 1.6e-4 (1 - 0.49) is conserved.
+  const gb::core::TrajectoryReader tn(dir_ / "native" / "trajectory.h5"), tl(dir_ / "run" / "trajectory.h5");
+  EXPECT_EQ(tl.radius(), (std::vector<double>{1.0, 0.7}));
+  const auto on = tn.observable("max_overlap").value, ol = tl.observable("max_overlap").value;
+  const double max_n = *std::max_element(on.begin(), on.end()),
+               max_l = *std::max_element(ol.begin(), ol.end());
+  RecordProperty("max_overlap_native", fmt::format("{:.6e}", max_n));
+  RecordProperty("max_overlap_lammps", fmt::format("{:.6e}", max_l));
+  EXPECT_GT(max_n, 1e-3);
+  EXPECT_NEAR(max_l, max_n, 0.01 * max_n);
+  const auto kl = tl.observable("contacts").value;
+  EXPECT_EQ(*std::max_element(kl.begin(), kl.end()), 1.0);
+  EXPECT_EQ(kl.back(), 0.0);
+  EXPECT_EQ(tn.observable("contacts").value.size(), kl.size());
+  EXPECT_NEAR(tl.observable("momentum_x").value.back(), 1.6e-4 * 0.51, 1e-18);
+
+  // The same LAMMPS input with the mixed pair's damping of two unit disks (eta_n0 = 7.5: the radii
+  // ignored) misses the native eps_n by far more than the tolerance.
+  const auto dir = dir_ / "run" / "lammps";
+  std::ifstream in(dir / gb::engine::lammps_input_name);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string input = text.str();
+  const auto at = input.find("pair_coeff      1 2 hertz 0.25 ");
+  ASSERT_NE(at, std::string::npos);
+  const auto eta_at = at + std::string("pair_coeff      1 2 hertz 0.25 ").size();
+  input.replace(eta_at, input.find(' ', eta_at) - eta_at, "7.5");
+  std::ofstream(dir / gb::engine::lammps_input_name) << input;
+  const std::string cmd = fmt::format("cd '{}' && lmp -in {} -log {} > screen.lammps 2>&1", dir.string(),
+                                      gb::engine::lammps_input_name, gb::engine::lammps_log_name);
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  gb::engine::import_lammps(dir, dir_ / "ignored");
+  const double eps_ignored = eps_of(dir_ / "ignored" / "trajectory.h5");
+  RecordProperty("eps_n_radii_ignored", fmt::format("{:.6f}", eps_ignored));
+  EXPECT_GT(std::abs(eps_ignored - eps_native), 0.05 * eps_native);
+}
+
+TEST_F(LammpsEngine, APairsCaseRunsEachCollisionInLammpsAsTheNativeOne) {
+  const char* path = std::getenv("PATH");
+  if (!gb::engine::find_program("lmp", path != nullptr ? path : "")) {
+    GTEST_SKIP() << "lmp not found on PATH: install Debian's `lammps` to run this test";
+  }
+  // cases/experiments/pairs with 3 random collisions (and the 3 head-on calibrations): each collision in
+  // LAMMPS against sim::collide_pairs, which pairs.csv natively holds. eps_n to the head-on agreement of
+  // docs/performance.md (0.4 %: LAMMPS's first-order damping), tolerance 0.5 %; momentum and angular
+  // momentum conserved to round-off in both.
+  const auto c = gb::core::load_case(write("pairs.toml", R"(name = "pairs"
+[units]
+system = "physical"
+sigma_cm = 0.8
+sound_speed_cm_s = 3.0e5
+[pairs]
+count = 3
+speed = [30.0, 80.0]
+impact_parameter = [0.0, 1.0]
+seed = 1
+[model]
+law = "hertz_viscoelastic"
+A = 10.0
+beta = 1.0
+mu = 0.5
+)"));
+  const auto native = gb::sim::collide_pairs(c);
+  const auto r = gb::engine::run_lammps_pairs(c, dir_ / "run");
+  ASSERT_EQ(r.imported.collisions, native.size());
+  std::ifstream csv(r.imported.file);
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_NE(line.find("engine lammps"), std::string::npos) << line;
+  std::getline(csv, line);
+  EXPECT_EQ(
+      line,
+      "kind,speed,impact,energy_ratio,eps_n,eps_t,px_before,py_before,px_after,py_after,L_before,L_after");
+  double eps_t_diff = 0.0, energy_diff = 0.0;
+  for (std::size_t k = 0; k < native.size(); ++k) {
+    ASSERT_TRUE(std::getline(csv, line));
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ls(line);
+    std::string kind, eps_t_text;
+    double speed = 0.0, impact = 0.0, energy = 0.0, eps_n = 0.0, pxb = 0.0, pyb = 0.0, pxa = 0.0, pya = 0.0,
+           lb = 0.0, la = 0.0;
+    ASSERT_TRUE(ls >> kind >> speed >> impact >> energy >> eps_n >> eps_t_text >> pxb >> pyb >> pxa >> pya >>
+                lb >> la)
+        << line;
+    const auto& n = native[k];
+    EXPECT_EQ(kind, n.head_on ? "head_on" : "random");
+    EXPECT_EQ(speed, n.draw.speed);
+    EXPECT_EQ(impact, n.draw.impact);
+    EXPECT_NEAR(eps_n, n.result.eps_n, 0.005 * n.result.eps_n) << "collision " << k;
+    EXPECT_NEAR(pxa, pxb, 1e-18);
+    EXPECT_NEAR(pya, pyb, 1e-18);
+    EXPECT_NEAR(la, lb, 1e-15 + 1e-12 * std::abs(lb));
+    EXPECT_NEAR(lb, n.result.L_before, 1e-18 + 1e-12 * std::abs(lb));
+    if (n.head_on) {
+      EXPECT_EQ(eps_t_text, "nan");
+    } else {
+      const double eps_t = std::stod(eps_t_text);
+      eps_t_diff = std::max(eps_t_diff, std::abs(eps_t - n.result.eps_t));
+    }
+    energy_diff = std::max(energy_diff, std::abs(energy - n.result.energy_ratio) / n.result.energy_ratio);
+  }
+  RecordProperty("eps_t_max_difference", fmt::format("{:.2e}", eps_t_diff));
+  RecordProperty("energy_ratio_max_relative_difference", fmt::format("{:.2e}", energy_diff));
+  // E_f/E_i ~ eps_n^2 in the normal part: twice eps_n's 0.5 %. The tangential outcome: these collisions slide
+  // (mu F_n < beta |v_t|), where both codes apply the same Coulomb bound and eps_t moves only with the normal
+  // impulse (measured 3.6e-4); 0.01 is far below what a friction left out gives (eps_t = -1, smooth disks).
+  EXPECT_LE(energy_diff, 0.01);
+  EXPECT_LE(eps_t_diff, 0.01);
 }
 
 TEST_F(LammpsEngine, DisksOnRampsWithATiltFollowTheNativeRun) {

@@ -12,12 +12,14 @@
 #include <fstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "../common/temp_dir.hpp"
 #include "compare/metric.hpp"
 #include "compare/run_data.hpp"
 #include "compare/scorecard.hpp"
 #include "core/case.hpp"
+#include "core/error.hpp"
 #include "engine/lammps.hpp"
 #include "pipeline/pipeline.hpp"
 #include "sim/run.hpp"
@@ -238,6 +240,61 @@ TEST_F(CrossCheck, AnInterruptStopsLammpsAndTheCaseIsNotScored) {
   EXPECT_TRUE(r.score.targets.empty()) << "an interrupted case is not scored";
   EXPECT_FALSE(fs::exists(gb::compare::engine_run_dir(dir_ / "run", "lammps") / "trajectory.h5"));
   EXPECT_TRUE(fs::exists(dir_ / "run" / "trajectory.h5")) << "the native run stands";
+}
+
+TEST_F(CrossCheck, AnExperimentsLammpsSidesWithoutLmpAreExitTwoBeforeAnythingRuns) {
+  // PipelineControl::side_engine = "lammps" runs an experiment's model sides in LAMMPS; without lmp (PATH
+  // emptied here) it is bad input before the film is made or anything is written, and an unknown engine too.
+  write("apparatus.toml", R"(name = "app"
+[units]
+system = "physical"
+[box]
+width = 111.0
+height = 111.0
+[field]
+[field.ramps]
+plate = [61.0, 61.0]
+[initial]
+source = "release"
+[[initial.release.cluster]]
+n = 5
+side = "left"
+[[initial.release.cluster]]
+n = 5
+side = "right"
+[run]
+t_end = 1.0
+frame_interval = 0.01
+)");
+  const auto c = gb::core::load_case(write("exp.toml", R"(name = "exp"
+[units]
+system = "physical"
+[experiment]
+apparatus = "apparatus.toml"
+plate_origin = [25.0, 25.0]
+[box]
+width = 61.0
+height = 61.0
+[run]
+t_end = 0.2
+)"));
+  const char* old_path = std::getenv("PATH");
+  const std::string saved = old_path != nullptr ? old_path : "";
+  ::setenv("PATH", (dir_ / "nothing").c_str(), 1);
+  for (const auto& [engine, says] : std::vector<std::pair<std::string, std::string>>{
+           {"lammps", "apt-get install lammps"}, {"bogus", "not known"}}) {
+    gb::pipeline::PipelineControl control;
+    control.side_engine = engine;
+    try {
+      gb::pipeline::run_pipeline(c, dir_ / "run", control);
+      ADD_FAILURE() << "no error for " << engine;
+    } catch (const gb::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("exp.toml"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir_ / "run")) << "nothing runs";
+  }
+  ::setenv("PATH", saved.c_str(), 1);
 }
 
 }  // namespace

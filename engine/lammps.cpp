@@ -250,11 +250,15 @@ LammpsExport export_lammps(const core::Case& c, const std::filesystem::path& dir
   const std::string where = c.file.string();
   if (c.is_pairs()) {
     throw InputError(fmt::format(
-        "{}: a [pairs] case has no scene for LAMMPS: it runs through `granbench pipeline`", where));
+        "{}: a [pairs] case has no scene: its collisions go through export_lammps_pairs (`granbench run "
+        "CASE --engine lammps` does)",
+        where));
   }
   if (c.is_experiment()) {
     throw InputError(fmt::format(
-        "{}: an experiment case runs through `granbench pipeline`; --engine lammps takes a scene case",
+        "{}: an experiment case runs through `granbench pipeline` (its film, detection and PIV); its model "
+        "sides are plain cases that --engine lammps runs: `granbench run RUN_DIR/<side>/case.toml --engine "
+        "lammps`",
         where));
   }
   check_lammps_run(c);

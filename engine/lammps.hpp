@@ -68,7 +68,7 @@ LammpsLaw lammps_pair_law(double A, double beta, double mu, double m_eff, double
 // Specular walls are a wall/reflect per group of types, its planes at the group's radius (one group per type
 // up to max_wall_groups types, contiguous runs of types beyond): the cost of the walls grows with the number
 // of groups.
-inline constexpr std::size_t lammps_max_types = 64;
+inline constexpr std::size_t lammps_max_types = 256;
 inline constexpr std::size_t lammps_max_wall_groups = 8;
 struct RadiusTypes {
   std::vector<int> type_of;         // per disk, 1..types()

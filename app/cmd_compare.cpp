@@ -58,6 +58,7 @@ struct SuiteArgs {
   bool no_report = false;
   bool rerun = false;
   bool native_only = false;
+  std::string side_engine = "native";
   std::vector<std::string> emit_batch;  // suite only: KIND DIR
   std::string gather;                   // suite only: DIR
 };
@@ -78,6 +79,10 @@ void add_suite_options(CLI::App* cmd, SuiteArgs& a) {
       "run every case again (default: reuse a case's result in DIR when neither it nor the code changed)");
   cmd->add_flag("--native-only", a.native_only,
                 "do not run other engines: targets against = \"lammps\" score skipped");
+  cmd->add_option("--side-engine", a.side_engine,
+                  "the engine of the experiment cases' model sides (lammps: docs/lammps.md)")
+      ->check(CLI::IsMember({"native", "lammps"}))
+      ->capture_default_str();
 }
 
 pipeline::SuiteOptions suite_options(const SuiteArgs& a) {
@@ -93,6 +98,7 @@ pipeline::SuiteOptions suite_options(const SuiteArgs& a) {
   o.variant = a.variant;
   o.set = a.set;
   o.native_only = a.native_only;
+  o.side_engine = a.side_engine;
   o.executable = self_executable();
   o.stop = &catch_interrupts();
   if (!a.quiet) o.progress = [](const std::string& line) { fmt::print(stderr, "  {}\n", line); };
@@ -170,6 +176,7 @@ void add_compare_commands(CLI::App& app, int& status, int argc, char** argv) {
       int threads = 0;
       bool fallback = false;
       bool native_only = false;
+      std::string side_engine = "native";
       std::vector<std::string> set;
     };
     auto a = std::make_shared<Args>();
@@ -182,6 +189,10 @@ void add_compare_commands(CLI::App& app, int& status, int argc, char** argv) {
     cmd->add_option("--set", a->set, "override a key, e.g. model.A=0.5 (repeatable)");
     cmd->add_flag("--native-only", a->native_only,
                   "do not run other engines: targets against = \"lammps\" score skipped");
+    cmd->add_option("--side-engine", a->side_engine,
+                    "an experiment case: the engine of its model sides (lammps: docs/lammps.md)")
+        ->check(CLI::IsMember({"native", "lammps"}))
+        ->capture_default_str();
     cmd->callback([a, command, &status] {
       core::CaseOptions co{a->variant, a->fallback, a->set, {}};
       const auto c = core::load_case(a->case_file, co);
@@ -194,6 +205,7 @@ void add_compare_commands(CLI::App& app, int& status, int argc, char** argv) {
       control.executable = self_executable();
       control.case_options = co;
       control.native_only = a->native_only;
+      control.side_engine = a->side_engine;
       auto r = pipeline::run_pipeline(c, out, control);
       compare::Scorecard card;
       card.provenance = compare::make_provenance(command);

@@ -23,6 +23,11 @@ void add_import_lammps_command(CLI::App& app, int& status) {
     const std::filesystem::path target =
         out->empty() ? std::filesystem::path(*dir) : std::filesystem::path(*out);
     const auto r = engine::import_lammps(*dir, target);
+    if (!r.pairs.empty()) {
+      fmt::print("LAMMPS {}: {} collisions\n  wrote {}\n", r.lammps_version, r.rows, r.pairs.string());
+      status = 0;
+      return;
+    }
     fmt::print("LAMMPS {}: {} frames, {} observations{}\n  wrote {} and {}\n", r.lammps_version, r.frames,
                r.rows,
                r.complete ? "" : " (LAMMPS stopped before the case's last step: /parameters@complete = 0)",

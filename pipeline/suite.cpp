@@ -40,8 +40,8 @@ std::string summary(const compare::CaseScore& c) {
 // What a case's result is made from: the case as the suite runs it (resolved, with its thread count), the
 // files it reads (initial conditions, reference curves), and the executable. Two equal keys give
 // bit-identical results (a run is deterministic for a given thread count).
-std::string result_key(const core::Case& c, int threads, const std::string& executable_hash,
-                       bool native_only) {
+std::string result_key(const core::Case& c, int threads, const std::string& executable_hash, bool native_only,
+                       const std::string& side_engine) {
   core::Case run = c;
   run.run.threads = threads;
   std::string text = run.resolved_toml();
@@ -58,6 +58,7 @@ std::string result_key(const core::Case& c, int threads, const std::string& exec
   // rerun once lmp is installed, or without --native-only).
   for (const auto& e : compare::engines_wanted(c))
     text += fmt::format("\nengine {}: {}", e, native_only ? "not run" : engine_unavailable(e));
+  if (c.is_experiment() && side_engine != "native") text += fmt::format("\nmodel sides by {}", side_engine);
   return fmt::format("case {} code {}\n", compare::fingerprint(text), executable_hash);
 }
 
@@ -246,6 +247,10 @@ std::vector<std::string> case_command(const SuiteOptions& o, const std::filesyst
     argv.push_back(s);
   }
   if (o.native_only) argv.push_back("--native-only");
+  if (o.side_engine != "native") {
+    argv.push_back("--side-engine");
+    argv.push_back(o.side_engine);
+  }
   return argv;
 }
 
@@ -310,7 +315,7 @@ SuiteResult run_suite(const SuiteOptions& o) {
           const std::size_t next = *got;
           const auto& c = cases[next];
           const auto dir = o.out / c.name;
-          keys[next] = result_key(c, threads, executable_hash, o.native_only);
+          keys[next] = result_key(c, threads, executable_hash, o.native_only, o.side_engine);
           if (o.resume) {
             if (auto earlier = earlier_result(dir, keys[next])) {
               status_line(fmt::format("{} ({}): up to date, not rerun ({}; --rerun runs it again)", c.name,
@@ -429,6 +434,7 @@ BatchFiles emit_batch(const SuiteOptions& o, BatchKind kind) {
                              {"variant", o.variant},
                              {"set", o.set},
                              {"native_only", o.native_only},
+                             {"side_engine", o.side_engine},
                              {"threads", threads},
                              {"cases", nlohmann::json::array()},
                              {"groups", nlohmann::json::array()}};

@@ -42,6 +42,8 @@ struct SuiteOptions {
   bool resume = true;
   // Do not run other engines (`granbench pipeline --native-only`): targets against = "lammps" score skipped.
   bool native_only = false;
+  // The engine of the experiment cases' model sides (`granbench pipeline --side-engine`; PipelineControl).
+  std::string side_engine = "native";
   const std::atomic<bool>* stop =
       nullptr;  // set (SIGINT): running cases are interrupted, queued ones dropped
   std::function<void(const std::string&)> progress;  // one line per event (case started, done)
@@ -64,7 +66,7 @@ struct SuiteResult {
 SuiteResult run_suite(const SuiteOptions& options);
 
 // The command that runs one case of a suite (`granbench pipeline CASE --out DIR --variant V
-// --fallback-to-full --threads T [--set K=V ...] [--native-only]`): what run_suite spawns per case and what a
+// --fallback-to-full --threads T [--set K=V ...] [--native-only] [--side-engine E]`): what run_suite spawns per case and what a
 // batch job runs.
 std::vector<std::string> case_command(const SuiteOptions& o, const std::filesystem::path& case_file,
                                       const std::filesystem::path& dir, int threads);

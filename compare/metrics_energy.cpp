@@ -80,6 +80,32 @@ fits::BootstrapOptions bootstrap_options(const MetricArgs& args) {
   return b;
 }
 
+// The plateau rule of a metric's default window: fits' defaults, with the target's min_plateau_decades (0, the
+// default: any width is a plateau, as before the key existed).
+fits::PlateauOptions plateau_options(const MetricArgs& args) {
+  fits::PlateauOptions o;
+  o.min_decades = args.number("min_plateau_decades").value_or(0.0);
+  if (!(o.min_decades >= 0.0 && o.min_decades <= 10.0)) {
+    throw InputError(fmt::format("{}: min_plateau_decades = {}: expected decades of time in [0, 10]",
+                                 args.target().label(), o.min_decades));
+  }
+  return o;
+}
+
+// f() with a curve that has no plateau reported under the target's key: the score is `error`, with the
+// window the rule found and why it is not a power law.
+template <class F>
+auto naming_plateau_key(const MetricArgs& args, F&& f) {
+  try {
+    return f();
+  } catch (const fits::NoPlateau& e) {
+    if (e.reason() != fits::NoPlateauReason::too_narrow) throw;
+    throw fits::NoPlateau(fmt::format("{} (the target's min_plateau_decades = {:g}): no exponent is reported",
+                                      e.what(), args.number("min_plateau_decades").value_or(0.0)),
+                          e.reason(), e.widest(), e.decades(), e.points(), e.points_considered());
+  }
+}
+
 // A window written in the target's keys, clipped to the data [t_lo, t_hi]; InputError when nothing is left.
 fits::Window clipped(const MetricArgs& args, fits::Window w, double t_lo, double t_hi,
                      std::string_view what) {
@@ -246,6 +272,7 @@ fits::Series fast_regime(const EnergyCurve& curve, const fits::Series& all, cons
   // few; never after t_jam, where Sigma is flat and its slope says nothing of the front.
   const auto before = [&s](double t_end) {
     fits::Series fast;
+    fast.source = s.source;
     for (std::size_t i = 0; i < s.t.size() && s.t[i] <= t_end; ++i) {
       fast.t.push_back(s.t[i]);
       fast.y.push_back(s.y[i]);
@@ -276,7 +303,8 @@ MetricValue sigma_exponent(const RunData& run, const MetricArgs& args) {
   }
   o.bootstrap = bootstrap_options(args);
   o.window_shift = window_shift;
-  const fits::PowerLawFit fit = fits::fit_power_law(s, o);
+  o.plateau = plateau_options(args);
+  const fits::PowerLawFit fit = naming_plateau_key(args, [&] { return fits::fit_power_law(s, o); });
   MetricValue v;
   v.value = fit.exponent.value;
   v.uncertainty = fit.exponent.total;
@@ -477,7 +505,10 @@ MetricValue sigma_prefactor_ratio(const RunData& run, const MetricArgs& args) {
   double fast_end = nan;
   const fits::Window w = args.range("window")
                              ? clipped(args, *args.range("window"), s.t.front(), s.t.back(), "Sigma(t) > 0")
-                             : fits::find_power_law_window(fast_regime(curve, s, args, fast_end));
+                             : naming_plateau_key(args, [&] {
+                                 return fits::find_power_law_window(fast_regime(curve, s, args, fast_end),
+                                                                    plateau_options(args));
+                               });
   const std::vector<double> r = fixed_exponent_residuals(s, w);
   need_points(args, r.size(), w, "Sigma(t)");
   const double ln_k = mean(r);
@@ -711,7 +742,9 @@ MetricValue late_decay_gamma(const RunData& run, const MetricArgs& args) {
   if (r.window) o.window = *r.window;
   o.bootstrap = bootstrap_options(args);
   o.window_shift = window_shift;
-  const fits::PowerLawFit fit = fits::fit_offset_power_law(s, f.t_jam, o);
+  o.plateau = plateau_options(args);
+  const fits::PowerLawFit fit =
+      naming_plateau_key(args, [&] { return fits::fit_offset_power_law(s, f.t_jam, o); });
   // t_jam's own uncertainty: the largest change of gamma with t0 = t_jam +- it, same window, no bootstrap.
   double from_t_jam = 0.0;
   if (f.uncertainty > 0.0) {
@@ -1202,6 +1235,16 @@ KeySpec sigma_min_key() {
           0.0};
 }
 
+KeySpec min_plateau_decades_key() {
+  return {"min_plateau_decades",
+          KeyKind::number,
+          "default window: the plateau must span at least this many decades of time, else the target scores "
+          "error (no plateau) instead of reporting an exponent (0: any width)",
+          {},
+          false,
+          0.0};
+}
+
 KeySpec t_jam_key() {
   return {"t_jam", KeyKind::number, "fixes t_jam (time since impact) instead of finding it",
           {},      false,           std::nullopt};
@@ -1220,7 +1263,7 @@ std::vector<MetricInfo> energy_metrics() {
                false,
                {window_key("fit window, time since impact (default: the plateau of the local log-log slope "
                            "before t_jam)"),
-                bootstrap_key(), span_key(), drop_key(), sigma_min_key()},
+                bootstrap_key(), span_key(), drop_key(), sigma_min_key(), min_plateau_decades_key()},
                naming_target(&sigma_exponent)});
   m.push_back(
       {"sigma_prefactor_ratio",
@@ -1234,6 +1277,7 @@ std::vector<MetricInfo> energy_metrics() {
         span_key(),
         drop_key(),
         sigma_min_key(),
+        min_plateau_decades_key(),
         {"phi_j", KeyKind::number, "the jamming area fraction phi_J of Eq. (4)", {}, false, default_phi_j},
         {"phi0",
          KeyKind::number,
@@ -1285,7 +1329,7 @@ std::vector<MetricInfo> energy_metrics() {
                false,
                false,
                {window_key("fit window, time since t_jam (default: the plateau of the local log-log slope)"),
-                start_key(), bootstrap_key(), t_jam_key(), span_key(), drop_key()},
+                start_key(), bootstrap_key(), t_jam_key(), span_key(), drop_key(), min_plateau_decades_key()},
                naming_target(&late_decay_gamma)});
   {
     MetricInfo joint{

@@ -123,10 +123,25 @@ LocalSlopes local_slopes(std::span<const double> x, std::span<const double> y, d
   return out;
 }
 
+const char* to_string(NoPlateauReason r) noexcept {
+  switch (r) {
+    case NoPlateauReason::too_few_points:
+      return "too_few_points";
+    case NoPlateauReason::no_range:
+      return "no_range";
+    case NoPlateauReason::too_narrow:
+      return "too_narrow";
+  }
+  return "?";
+}
+
 Window find_power_law_window(const Series& s, const PlateauOptions& opts, double t0) {
   validate(s);
   if (!(opts.tolerance > 0.0) || !std::isfinite(opts.tolerance)) {
     throw InputError(fmt::format("plateau tolerance = {}: expected a number > 0", opts.tolerance));
+  }
+  if (!(opts.min_decades >= 0.0) || !std::isfinite(opts.min_decades)) {
+    throw InputError(fmt::format("plateau min_decades = {}: expected a number >= 0", opts.min_decades));
   }
   std::vector<double> x, y, t;
   for (std::size_t i = 0; i < s.t.size(); ++i) {
@@ -142,8 +157,11 @@ Window find_power_law_window(const Series& s, const PlateauOptions& opts, double
   const std::size_t min_points = std::max<std::size_t>(opts.min_points, 3);
   const std::string name = s.source.empty() ? std::string("series") : s.source;
   if (x.size() < min_points) {
-    throw InputError(fmt::format("{}: {} points with t > t0 = {}: the automatic window needs at least {}",
-                                 name, x.size(), t0, min_points));
+    throw NoPlateau(
+        fmt::format("{}: no power-law plateau (too few points): {} point(s) with t > t0 = {}: the "
+                    "automatic window needs at least {}",
+                    name, x.size(), t0, min_points),
+        NoPlateauReason::too_few_points, std::nullopt, nan, 0, x.size());
   }
   const LocalSlopes ls = local_slopes(x, y, opts.span_decades, opts.max_nodes);
   std::vector<double> lx(x.size());
@@ -186,11 +204,21 @@ Window find_power_law_window(const Series& s, const PlateauOptions& opts, double
     }
   }
   if (best_width < 0.0) {
-    throw InputError(
-        fmt::format("{}: no power-law window found: the local log-log slope (stencil {} decades) never stays "
-                    "within {} of "
-                    "its median over {} or more points; give the window explicitly",
-                    name, opts.span_decades, opts.tolerance, min_points));
+    throw NoPlateau(
+        fmt::format("{}: no power-law plateau (no range): the local log-log slope (stencil {} decades) never "
+                    "stays within {} of its median over {} or more points; give the window explicitly",
+                    name, opts.span_decades, opts.tolerance, min_points),
+        NoPlateauReason::no_range, std::nullopt, nan, 0, x.size());
+  }
+  const double decades = best_width / std::numbers::ln10;
+  if (decades < opts.min_decades) {
+    throw NoPlateau(
+        fmt::format("{}: no power-law plateau (too narrow): the widest range whose local log-log slope "
+                    "(stencil {} decades) stays within {} of its median, [{:.6g}, {:.6g}] ({} points), spans "
+                    "{:.3g} decade(s) of t - t0, fewer than min_decades = {:g}",
+                    name, opts.span_decades, opts.tolerance, t[best_lo], t[best_hi], best_points, decades,
+                    opts.min_decades),
+        NoPlateauReason::too_narrow, Window{t[best_lo], t[best_hi]}, decades, best_points, x.size());
   }
   return {t[best_lo], t[best_hi]};
 }

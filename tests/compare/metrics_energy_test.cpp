@@ -19,6 +19,7 @@
 
 #include "compare/inputs.hpp"
 #include "compare/metric.hpp"
+#include "compare/score.hpp"
 #include "core/case.hpp"
 #include "core/error.hpp"
 
@@ -498,6 +499,59 @@ TEST(EnergyMetricSigmaMin, WindowStartsWhereSigmaReachesIt) {
   EXPECT_THAT([&] { bad.evaluate(run); }, ThrowsMessage<InputError>(HasSubstr("sigma_min = 1.5")));
   Target never("sigma_exponent", {{"sigma_min", number(0.9)}});
   EXPECT_THAT([&] { never.evaluate(run); }, ThrowsMessage<InputError>(HasSubstr("reaches sigma_min = 0.9")));
+}
+
+// --- min_plateau_decades -----------------------------------------------------------------------------------
+
+// Sigma whose local slope falls steadily, by 1/3 per decade, from 2 at t = 100 to 1 at 1e5 tau: ln Sigma is
+// quadratic in ln t, no range is a power law. The widest range within +-0.1 (fits' tolerance) of its median
+// spans ~0.2 / (1/3) = 0.6 decades, which the plateau rule returns when no width is asked for.
+LossCurve falling_slope_loss() {
+  LossCurve c;
+  c.t = log_grid(100.0, 1.0e5, 100);
+  for (const double t : c.t) {
+    const double X = std::log(t / 100.0);
+    c.e_t.push_back(1.0 - std::exp(-12.0 + 2.0 * X - X * X / (6.0 * std::log(10.0))));
+  }
+  return c;
+}
+
+TEST(EnergyMetricMinPlateauDecades, AFallingSlopeIsNoPlateauAndScoresError) {
+  const LossCurve c = falling_slope_loss();
+  const RunData run = make_run(c.t, c.e_t);
+  // Without the key (the default, 0): an exponent from the widest range, ~0.6 decades wide.
+  const MetricValue v = Target("sigma_exponent").evaluate(run);
+  const double decades = std::log10(v.details.at("window_hi") / v.details.at("window_lo"));
+  EXPECT_NEAR(decades, 0.6, 0.15);
+  // With 1 decade asked for: no exponent, an error that names the window found, why, and the key.
+  for (const char* metric : {"sigma_exponent", "sigma_prefactor_ratio"}) {
+    Target tg(metric, {{"min_plateau_decades", number(1.0)}});
+    EXPECT_THAT(
+        [&] { tg.evaluate(run); },
+        ThrowsMessage<InputError>(AllOf(
+            HasSubstr(fmt::format("target 1 ({})", metric)), HasSubstr("no power-law plateau (too narrow)"),
+            HasSubstr("fewer than min_decades = 1"), HasSubstr("min_plateau_decades = 1"))))
+        << metric;
+    const Score s = compare::evaluate(tg.spec, run);
+    EXPECT_EQ(s.status, Status::error) << metric;
+    EXPECT_THAT(s.error, HasSubstr("no exponent is reported"));
+  }
+  // Out of range: an error naming the key.
+  Target bad("sigma_exponent", {{"min_plateau_decades", number(-1.0)}});
+  EXPECT_THAT([&] { bad.evaluate(run); }, ThrowsMessage<InputError>(HasSubstr("min_plateau_decades = -1")));
+}
+
+TEST(EnergyMetricMinPlateauDecades, AnExactPowerLawPassesIt) {
+  // Sigma = K t^{3/2} over three decades: a plateau of ~3 decades, the exponent exact.
+  const LossCurve c = power_loss(0.0, 1);
+  const RunData run = make_run(c.t, c.e_t);
+  Target tg("sigma_exponent", {{"min_plateau_decades", number(2.0)}});
+  const MetricValue v = tg.evaluate(run);
+  EXPECT_NEAR(v.value, 1.5, 1e-9);
+  EXPECT_GT(std::log10(v.details.at("window_hi") / v.details.at("window_lo")), 2.0);
+  tg.spec.expected_lo = 1.5;
+  tg.spec.tolerance = 0.01;
+  EXPECT_EQ(compare::evaluate(tg.spec, run).status, Status::pass);
 }
 
 // --- sigma_at ----------------------------------------------------------------------------------------------

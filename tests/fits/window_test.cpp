@@ -8,8 +8,10 @@
 
 #include <cmath>
 #include <iostream>
+#include <numbers>
 
 #include "core/error.hpp"
+#include "fits/power_law.hpp"
 #include "synthetic.hpp"
 
 namespace gb::fits {
@@ -124,14 +126,31 @@ TEST(PlateauWindow, NoPlateau) {
   s.source = "DATA.csv";
   PlateauOptions o;
   o.tolerance = 0.01;
-  EXPECT_THAT([&] { find_power_law_window(s, o); },
-              ThrowsMessage<InputError>(HasSubstr(
-                  "DATA.csv: no power-law window found: the local log-log slope (stencil 0.25 decades) never "
-                  "stays within 0.01 of its median over 5 or more points; give the window explicitly")));
+  EXPECT_THAT(
+      [&] { find_power_law_window(s, o); },
+      ThrowsMessage<NoPlateau>(HasSubstr(
+          "DATA.csv: no power-law plateau (no range): the local log-log slope (stencil 0.25 decades) "
+          "never stays within 0.01 of its median over 5 or more points; give the window explicitly")));
+  try {
+    find_power_law_window(s, o);
+  } catch (const NoPlateau& e) {
+    EXPECT_EQ(e.reason(), NoPlateauReason::no_range);
+    EXPECT_FALSE(e.widest().has_value());
+    EXPECT_EQ(e.points_considered(), 100u);
+  }
   Series few = test::series_of({1, 2, 3, 4}, [](double t) { return 1 / t; });
   EXPECT_THAT([&] { find_power_law_window(few); },
-              ThrowsMessage<InputError>(
-                  HasSubstr("series: 4 points with t > t0 = 0: the automatic window needs at least 5")));
+              ThrowsMessage<NoPlateau>(HasSubstr("series: no power-law plateau (too few points): 4 point(s) "
+                                                 "with t > t0 = 0: the automatic window needs at least 5")));
+  // too few points after t0, whatever the criterion: 5 points, 2 of them after t0 = 3
+  try {
+    find_power_law_window(test::series_of({1, 2, 3, 4, 5}, [](double t) { return 1 / t; }), {}, 3.0);
+    ADD_FAILURE() << "2 points after t0 gave a window";
+  } catch (const NoPlateau& e) {
+    EXPECT_EQ(e.reason(), NoPlateauReason::too_few_points);
+    EXPECT_EQ(e.points_considered(), 2u);
+    EXPECT_STREQ(to_string(e.reason()), "too_few_points");
+  }
   o.tolerance = -1;
   EXPECT_THAT([&] { find_power_law_window(s, o); },
               ThrowsMessage<InputError>(HasSubstr("plateau tolerance = -1: expected a number > 0")));
@@ -139,6 +158,60 @@ TEST(PlateauWindow, NoPlateau) {
   o.span_decades = 0;
   EXPECT_THAT([&] { find_power_law_window(s, o); },
               ThrowsMessage<InputError>(HasSubstr("local-slope span = 0 decades: expected a number > 0")));
+  o = {};
+  o.min_decades = -0.5;
+  EXPECT_THAT([&] { find_power_law_window(s, o); },
+              ThrowsMessage<InputError>(HasSubstr("plateau min_decades = -0.5: expected a number >= 0")));
+}
+
+// ln y = a X + b X^2, X = ln t: the local slope a + 2 b X falls steadily (b < 0), by 2 |b| ln 10 per decade, so
+// no range is a power law; the widest range within +-tol of its median spans ~ 2 tol / (2 |b| ln 10) decades
+// (0.434 decades for b = -0.1, tol = 0.1), plus up to a stencil of smoothing at its ends.
+double falling_slope(double t) {
+  const double X = std::log(t);
+  return std::exp(1.5 * X - 0.1 * X * X);
+}
+
+TEST(PlateauWindow, ASteadilyFallingSlopeHasNoPlateauAtTheMinimumWidth) {
+  const Series s = test::series_of(logspace(1.0, 1e4, 400), falling_slope);
+  // Without the criterion the rule returns the widest range anyway: about 0.43 decades.
+  const Window w = find_power_law_window(s);
+  const double found = std::log10(w.hi / w.lo);
+  std::cout << "[ window ] falling slope: widest range [" << w.lo << ", " << w.hi << "], " << found
+            << " decades\n";
+  EXPECT_NEAR(found, 0.2 / (0.2 * std::numbers::ln10), 0.1);
+  PlateauOptions o;
+  o.min_decades = 1.0;
+  try {
+    find_power_law_window(s, o);
+    ADD_FAILURE() << "a steadily falling slope gave a plateau at min_decades = 1";
+  } catch (const NoPlateau& e) {
+    EXPECT_EQ(e.reason(), NoPlateauReason::too_narrow);
+    ASSERT_TRUE(e.widest().has_value());
+    EXPECT_EQ(e.widest()->lo, w.lo);  // the window it found, reported
+    EXPECT_EQ(e.widest()->hi, w.hi);
+    EXPECT_NEAR(e.decades(), found, 1e-12);
+    EXPECT_THAT(e.what(), HasSubstr("no power-law plateau (too narrow)"));
+    EXPECT_THAT(e.what(), HasSubstr("fewer than min_decades = 1"));
+  }
+}
+
+TEST(PlateauWindow, AnExactPowerLawPassesTheMinimumWidth) {
+  // y = 2 t^1.5 over four decades: the plateau is the whole range, and the fit over it is exact.
+  const Series s = test::series_of(logspace(1.0, 1e4, 200), [](double t) { return 2.0 * std::pow(t, 1.5); });
+  PlateauOptions o;
+  o.min_decades = 3.0;
+  const Window w = find_power_law_window(s, o);
+  EXPECT_DOUBLE_EQ(w.lo, 1.0);
+  EXPECT_DOUBLE_EQ(w.hi, 1e4);
+  PowerLawOptions po;
+  po.plateau = o;
+  const PowerLawFit f = fit_power_law(s, po);
+  EXPECT_NEAR(f.exponent.value, 1.5, 1e-12);
+  EXPECT_NEAR(f.prefactor.value, 2.0, 1e-10);
+  // the same rule on four points of it: too few, said so by the fit as well
+  const Series few = test::series_of({1, 10, 100, 1000}, [](double t) { return 2.0 * std::pow(t, 1.5); });
+  EXPECT_THROW(fit_power_law(few, po), NoPlateau);
 }
 
 TEST(ShiftedWindows, MoveEachEdgeByAFractionOfTheLogWidth) {

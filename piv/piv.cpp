@@ -290,6 +290,46 @@ void refine_window(const Level& a, const Level& b, int x0, int y0, int w, int it
   }
 }
 
+// The confirmation window's side, in fine windows: 4 W = 64 px at the default 16 px window, the coarse pass's
+// window at full resolution (3.2 disk diameters). A W-px window sees one or two disk edges, which a disk nearby
+// matches as well (a displacement past the search locks onto it with peaks of 0.9 and more); 2 W still
+// confirmed 12-18 such vectors of ~400 per pair on a sparse random pattern at confirm_peak 0.9, 3 W 1-2 at 0.8,
+// 4 W none (tests/piv/range_test.cpp).
+constexpr int confirm_factor = 4;
+
+// Normalised cross-correlation of the (4 W) x (4 W) window centred on the W x W window at (x0, y0) of frame a
+// with frame b at the integer displacement (dx, dy): one value, not a plane. NaN when the larger window is
+// uniform or would leave the padded frames.
+double confirm_ncc(const Level& a, const Level& b, int x0, int y0, int w, int dx, int dy) {
+  const int cw = confirm_factor * w;
+  const int ax = x0 - (cw - w) / 2 + a.pad, ay = y0 - (cw - w) / 2 + a.pad;
+  const int bx = ax - a.pad + b.pad + dx, by = ay - a.pad + b.pad + dy;
+  if (ax < 0 || ay < 0 || bx < 0 || by < 0 || ax + cw > a.padded.cols || ay + cw > a.padded.rows ||
+      bx + cw > b.padded.cols || by + cw > b.padded.rows)
+    return nan;
+  std::int64_t sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+  for (int y = 0; y < cw; ++y) {
+    const std::uint8_t* pa = a.padded.ptr<std::uint8_t>(ay + y) + ax;
+    const std::uint8_t* pb = b.padded.ptr<std::uint8_t>(by + y) + bx;
+    std::int32_t ra = 0, rb = 0, raa = 0, rbb = 0, rab = 0;
+    for (int x = 0; x < cw; ++x) {
+      const std::int32_t u = pa[x], v = pb[x];
+      ra += u;
+      rb += v;
+      raa += u * u;
+      rbb += v * v;
+      rab += u * v;
+    }
+    sa += ra, sb += rb, saa += raa, sbb += rbb, sab += rab;
+  }
+  const double n = static_cast<double>(cw * cw);
+  const double va = static_cast<double>(saa) - static_cast<double>(sa) * static_cast<double>(sa) / n;
+  const double vb = static_cast<double>(sbb) - static_cast<double>(sb) * static_cast<double>(sb) / n;
+  if (!(va > 1e-6) || !(vb > 1e-6)) return nan;
+  return (static_cast<double>(sab) - static_cast<double>(sa) * static_cast<double>(sb) / n) /
+         std::sqrt(va * vb);
+}
+
 double median_of(std::array<double, 8>& v, int n) {
   std::nth_element(v.begin(), v.begin() + n / 2, v.begin() + n);
   const double hi = v[static_cast<std::size_t>(n / 2)];
@@ -343,6 +383,7 @@ struct PivEngine::Impl {
   RefineBuffers rbuf;
   std::vector<double> cdx, cdy;
   std::vector<std::int64_t> cflag;
+  std::vector<double> csupport;  // per coarse window: its peak when it is a valid match, else 0
   std::variant<DirectCorrelator, FftCorrelator> corr;
   cv::Mat binary, ftmp;
   std::array<cv::Mat, 2> pyr_buf;  // one per pyramid level
@@ -368,7 +409,8 @@ struct PivEngine::Impl {
     } else {
       p.mask_sum.sum = cv::Mat::zeros(1, 1, CV_32S);
     }
-    const int pad = 2 * full_radius + opt.window + 2;
+    // room for the largest displacement and the confirmation window (confirm_ncc) around any window
+    const int pad = 2 * full_radius + (confirm_factor / 2 + 1) * opt.window + 2;
     prepare_level(frame, pad, p.fine);
     if (opt.refine_iterations > 0) {
       // Band-limited copy for the refinement: sampled anti-aliased edges alias; a 1 px Gaussian makes the
@@ -411,6 +453,7 @@ struct PivEngine::Impl {
     cdx.assign(n, 0.0);
     cdy.assign(n, 0.0);
     cflag.assign(n, flag_valid);
+    csupport.assign(n, 0.0);
     // hot loop: no allocation, no virtual calls
     for (int r = 0; r < coarse_rows; ++r) {
       for (int col = 0; col < coarse_cols; ++col) {
@@ -433,6 +476,7 @@ struct PivEngine::Impl {
         const WindowResult w = correlate_window(c, prev.coarse, cur.coarse, x0, y0, coarse_window, 0, 0,
                                                 coarse_radius, opt.min_texture, buf, true);
         cflag[k] = w.flag == flag_valid && w.peak < opt.min_peak ? flag_weak_peak : w.flag;
+        csupport[k] = w.peak;
         cdx[k] = w.dx;
         cdy[k] = w.dy;
       }
@@ -446,6 +490,9 @@ struct PivEngine::Impl {
           cflag[k] = flag_outlier;
         }
       }
+    }
+    for (std::size_t k = 0; k < n; ++k) {  // support: the peak of a match that stood the median test
+      if (cflag[k] != flag_valid) csupport[k] = 0.0;
     }
     for (int sweep = 0; sweep < 4; ++sweep) {
       bool changed = false;
@@ -480,9 +527,14 @@ struct PivEngine::Impl {
     }
   }
 
-  void predict(double x, double y, int& px, int& py) const {
+  // The predictor at (x, y) (bilinear in the coarse field, px), and its support: the largest coarse peak of
+  // the (up to 4) coarse windows it interpolates that found a valid match themselves (0 when all were filled
+  // in from neighbours, or when the predictor lies past max_displacement; 1 without a coarse pass, whose fine
+  // search covers the whole range).
+  void predict(double x, double y, int& px, int& py, double& support) const {
     if (levels == 0) {
       px = py = 0;
+      support = 1.0;
       return;
     }
     const double f = static_cast<double>(1 << levels);
@@ -499,9 +551,28 @@ struct PivEngine::Impl {
       return (1 - b) * ((1 - a) * at(g, j0, i0) + a * at(g, j0, i1)) +
              b * ((1 - a) * at(g, j1, i0) + a * at(g, j1, i1));
     };
+    support = std::max({csupport[static_cast<std::size_t>(j0 * coarse_cols + i0)],
+                        csupport[static_cast<std::size_t>(j0 * coarse_cols + i1)],
+                        csupport[static_cast<std::size_t>(j1 * coarse_cols + i0)],
+                        csupport[static_cast<std::size_t>(j1 * coarse_cols + i1)]});
     const double lim = opt.max_displacement + 1.0;
-    px = static_cast<int>(std::lround(std::clamp(f * lerp(cdx), -lim, lim)));
-    py = static_cast<int>(std::lround(std::clamp(f * lerp(cdy), -lim, lim)));
+    const double ux = f * lerp(cdx), uy = f * lerp(cdy);
+    px = static_cast<int>(std::lround(std::clamp(ux, -lim, lim)));
+    py = static_cast<int>(std::lround(std::clamp(uy, -lim, lim)));
+    if (std::abs(ux) > opt.max_displacement || std::abs(uy) > opt.max_displacement)
+      support = 0.0;  // the coarse motion is past the range: the fine search there backs nothing
+  }
+
+  // Step 4's out_of_range rule for a valid vector (piv.hpp): beyond max_displacement on either axis; or, when
+  // no coarse match of at least support_peak backs the predictor, not confirmed by the window of 4 x the side
+  // at the same displacement (its normalised correlation below confirm_peak).
+  std::int64_t range_check(int x0, int y0, int w, const WindowResult& res, double support) const {
+    if (std::abs(res.dx) > opt.max_displacement || std::abs(res.dy) > opt.max_displacement)
+      return flag_out_of_range;
+    if (support >= opt.support_peak || opt.confirm_peak <= 0.0) return flag_valid;
+    const double q = confirm_ncc(prev.fine, cur.fine, x0, y0, w, static_cast<int>(std::lround(res.dx)),
+                                 static_cast<int>(std::lround(res.dy)));
+    return q >= opt.confirm_peak ? flag_valid : flag_out_of_range;
   }
 
   template <class Corr>
@@ -534,7 +605,8 @@ struct PivEngine::Impl {
           continue;
         }
         int px = 0, py = 0;
-        predict(g.centre_x(col), g.centre_y(r), px, py);
+        double support = 0.0;
+        predict(g.centre_x(col), g.centre_y(r), px, py, support);
         WindowResult res =
             correlate_window(c, prev.fine, cur.fine, x0, y0, w, px, py, opt.radius, opt.min_texture, buf);
         if (res.flag == flag_border_peak && full_radius > opt.radius) {
@@ -544,7 +616,9 @@ struct PivEngine::Impl {
           refine_window(prev.fine, cur.fine, x0, y0, w, opt.refine_iterations, rbuf, res);
         }
         if (res.flag == flag_valid && res.peak < opt.min_peak) res.flag = flag_weak_peak;
-        if (res.flag == flag_border_peak || res.flag == flag_no_texture) res.dx = res.dy = nan;
+        if (res.flag == flag_valid) res.flag = range_check(x0, y0, w, res, support);
+        if (res.flag == flag_border_peak || res.flag == flag_no_texture || res.flag == flag_out_of_range)
+          res.dx = res.dy = nan;
         out.dx[k] = res.dx;
         out.dy[k] = res.dy;
         out.peak[k] = res.peak;
@@ -584,6 +658,11 @@ PivEngine::PivEngine(int width, int height, const PivOptions& o) : impl_(std::ma
   }
   if (o.radius < 1 || o.radius > 64)
     throw InputError(fmt::format("piv: radius = {} px: must be in [1, 64]", o.radius));
+  if (!(o.support_peak >= 0.0 && o.support_peak <= 1.0) ||
+      !(o.confirm_peak >= 0.0 && o.confirm_peak <= 1.0)) {
+    throw InputError(fmt::format("piv: support_peak = {}, confirm_peak = {}: must be in [0, 1]",
+                                 o.support_peak, o.confirm_peak));
+  }
   if (o.threshold && (*o.threshold < 0 || *o.threshold > 254)) {
     throw InputError(fmt::format("piv: threshold = {}: must be in [0, 254] or otsu", *o.threshold));
   }

@@ -22,6 +22,14 @@
 //     border_peak (peak on the edge of the search even after a full-range retry), outlier (normalised median
 //     test, Westerweel & Scarano, Exp. Fluids 39, 1096 (2005), residual / (median residual + eps) > threshold
 //     over the 3 x 3 neighbours; the measured vector is kept, flagged, not replaced).
+//     out_of_range (32: the displacement is past what the engine can measure, no vector kept): a valid vector
+//     beyond max_displacement on either axis; or one whose predictor no coarse match backs (none of the up to
+//     4 coarse windows it interpolates found a valid peak >= support_peak, or the predictor itself lies past
+//     max_displacement) and which the window of 4 x the side (64 px at 16 px windows: the coarse window at full
+//     resolution) does not confirm, its normalised correlation at the same displacement < confirm_peak. A shift
+//     past the search makes a W-px window lock onto a neighbouring disk's edge with peaks of 0.9 and more, its
+//     neighbours agreeing (so the median test passes it); a window of 3 disk diameters does not repeat
+//     (tests/piv/range_test.cpp: before the rule every valid vector of a 31-60 px shift was wrong by 20-90 px).
 // Displacements are in image pixels with image axes (x right, y DOWN); the pipeline (piv_run.hpp) converts to
 // physical velocities with y up.
 #pragma once
@@ -44,6 +52,7 @@ enum Flag : std::int64_t {
   flag_weak_peak = 4,
   flag_border_peak = 8,
   flag_outlier = 16,
+  flag_out_of_range = 32,
 };
 
 enum class CorrelatorKind { direct, fft };
@@ -60,6 +69,10 @@ struct PivOptions {
   double median_threshold = 2.0;  // normalised median test
   double median_epsilon = 0.1;    // px, the test's noise floor
   bool median_test = true;
+  // out_of_range (step 4): a vector whose predictor no coarse match of at least support_peak backs must be
+  // confirmed by the window of twice the side, normalised correlation >= confirm_peak (0: no confirmation)
+  double support_peak = 0.8;
+  double confirm_peak = 0.8;
   double refine_smoothing = 1.0;  // px, Gaussian sigma of the frames the refinement resamples
   int refine_iterations = 3;      // symmetric sub-pixel window-shift iterations (0 = plain Gaussian fit)
 };

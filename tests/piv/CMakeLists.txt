@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # gb::piv tests. They draw frames with OpenCV types, so they link OpenCV next to gb::piv.
 gb_add_test(piv_tests
-  SOURCES piv_test.cpp detect_test.cpp
+  SOURCES piv_test.cpp detect_test.cpp range_test.cpp
   LIBS gb::piv gb::core ${OpenCV_LIBS} nlohmann_json::nlohmann_json fmt::fmt)
 # Detection on the paper's camera with the worst film (1200 x 1200 px frames): ~1 s per test.
 if(GB_HEAVY_TESTS)
@@ -25,4 +25,4 @@ if(TARGET granbench)
   add_dependencies(piv_collision_tests granbench)
 endif()
 # File-local names shared with piv_test.cpp: compiled outside the unity build.
-set_source_files_properties(detect_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(detect_test.cpp range_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -80,8 +80,8 @@ fits::BootstrapOptions bootstrap_options(const MetricArgs& args) {
   return b;
 }
 
-// The plateau rule of a metric's default window: fits' defaults, with the target's min_plateau_decades (0, the
-// default: any width is a plateau, as before the key existed).
+// The plateau rule of a metric's default window: fits' defaults, with the target's min_plateau_decades (0,
+// the default: any width is a plateau, as before the key existed).
 fits::PlateauOptions plateau_options(const MetricArgs& args) {
   fits::PlateauOptions o;
   o.min_decades = args.number("min_plateau_decades").value_or(0.0);

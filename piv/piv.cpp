@@ -291,10 +291,10 @@ void refine_window(const Level& a, const Level& b, int x0, int y0, int w, int it
 }
 
 // The confirmation window's side, in fine windows: 4 W = 64 px at the default 16 px window, the coarse pass's
-// window at full resolution (3.2 disk diameters). A W-px window sees one or two disk edges, which a disk nearby
-// matches as well (a displacement past the search locks onto it with peaks of 0.9 and more); 2 W still
-// confirmed 12-18 such vectors of ~400 per pair on a sparse random pattern at confirm_peak 0.9, 3 W 1-2 at 0.8,
-// 4 W none (tests/piv/range_test.cpp).
+// window at full resolution (3.2 disk diameters). A W-px window sees one or two disk edges, which a disk
+// nearby matches as well (a displacement past the search locks onto it with peaks of 0.9 and more); 2 W still
+// confirmed 12-18 such vectors of ~400 per pair on a sparse random pattern at confirm_peak 0.9, 3 W 1-2 at
+// 0.8, 4 W none (tests/piv/range_test.cpp).
 constexpr int confirm_factor = 4;
 
 // Normalised cross-correlation of the (4 W) x (4 W) window centred on the W x W window at (x0, y0) of frame a

@@ -25,11 +25,12 @@
 //     out_of_range (32: the displacement is past what the engine can measure, no vector kept): a valid vector
 //     beyond max_displacement on either axis; or one whose predictor no coarse match backs (none of the up to
 //     4 coarse windows it interpolates found a valid peak >= support_peak, or the predictor itself lies past
-//     max_displacement) and which the window of 4 x the side (64 px at 16 px windows: the coarse window at full
-//     resolution) does not confirm, its normalised correlation at the same displacement < confirm_peak. A shift
-//     past the search makes a W-px window lock onto a neighbouring disk's edge with peaks of 0.9 and more, its
-//     neighbours agreeing (so the median test passes it); a window of 3 disk diameters does not repeat
-//     (tests/piv/range_test.cpp: before the rule every valid vector of a 31-60 px shift was wrong by 20-90 px).
+//     max_displacement) and which the window of 4 x the side (64 px at 16 px windows: the coarse window at
+//     full resolution) does not confirm, its normalised correlation at the same displacement < confirm_peak.
+//     A shift past the search makes a W-px window lock onto a neighbouring disk's edge with peaks of 0.9 and
+//     more, its neighbours agreeing (so the median test passes it); a window of 3 disk diameters does not
+//     repeat (tests/piv/range_test.cpp: before the rule every valid vector of a 31-60 px shift was wrong by
+//     20-90 px).
 // Displacements are in image pixels with image axes (x right, y DOWN); the pipeline (piv_run.hpp) converts to
 // physical velocities with y up.
 #pragma once

@@ -148,10 +148,10 @@ PairSums pair_sums(const PairField& field, const Grid& g, double scale, std::vec
         continue;
       }
       if (field.mass[i] <= 0.0) continue;
-      // A flagged window with mass (no texture, weak or border peak, outlier) carries the mean kinetic
-      // energy per unit mass of its valid 3 x 3 neighbours, <|u|^2>, not |<u>|^2: the square of the mean
-      // vector drops the neighbours' velocity differences (measured on the collision validation: -4 % of
-      // E_T in the compaction, tests/piv/collision_test.cpp). No vector is written for it in /fields.
+      // A flagged window with mass (no texture, weak or border peak, outlier, out of range) carries the
+      // mean kinetic energy per unit mass of its valid 3 x 3 neighbours, <|u|^2>, not |<u>|^2: the square of
+      // the mean vector drops the neighbours' velocity differences (measured on the collision validation:
+      // -4 % of E_T in the compaction, tests/piv/collision_test.cpp). No vector is written for it in /fields.
       double s2 = 0.0;
       int m = 0;
       for (int j = std::max(0, r - 1); j <= std::min(g.rows - 1, r + 1); ++j) {
@@ -243,7 +243,8 @@ class PivFile {
     h5::write_attribute(f_.id(), "unit", std::string("1"));
     h5::write_attribute(
         f_.id(), "bits",
-        std::string("0 valid, 1 empty, 2 no_texture, 4 weak_peak, 8 border_peak, 16 outlier"));
+        std::string(
+            "0 valid, 1 empty, 2 no_texture, 4 weak_peak, 8 border_peak, 16 outlier, 32 out_of_range"));
   }
 
   void append(const PairField& field, const std::vector<double>& u, const std::vector<double>& v) {

@@ -164,9 +164,9 @@ TEST(PlateauWindow, NoPlateau) {
               ThrowsMessage<InputError>(HasSubstr("plateau min_decades = -0.5: expected a number >= 0")));
 }
 
-// ln y = a X + b X^2, X = ln t: the local slope a + 2 b X falls steadily (b < 0), by 2 |b| ln 10 per decade, so
-// no range is a power law; the widest range within +-tol of its median spans ~ 2 tol / (2 |b| ln 10) decades
-// (0.434 decades for b = -0.1, tol = 0.1), plus up to a stencil of smoothing at its ends.
+// ln y = a X + b X^2, X = ln t: the local slope a + 2 b X falls steadily (b < 0), by 2 |b| ln 10 per decade,
+// so no range is a power law; the widest range within +-tol of its median spans ~ 2 tol / (2 |b| ln 10)
+// decades (0.434 decades for b = -0.1, tol = 0.1), plus up to a stencil of smoothing at its ends.
 double falling_slope(double t) {
   const double X = std::log(t);
   return std::exp(1.5 * X - 0.1 * X * X);

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Displacements past what the engine can measure are flagged (flag_out_of_range), not returned as wrong
 // vectors: seeded random disk patterns (the paper's 20 px disks) shifted uniformly by a known amount, inside
-// and beyond max_displacement = 25 px. Before the rule, every valid vector of a shift of 31-60 px was wrong by
-// 20-90 px (it locked onto a neighbouring disk's edge, peaks of 0.9 and more, and its neighbours agreed, so
-// the median test passed most of them).
+// and beyond max_displacement = 25 px. Before the rule, every valid vector of a shift of 31-60 px was wrong
+// by 20-90 px (it locked onto a neighbouring disk's edge, peaks of 0.9 and more, and its neighbours agreed,
+// so the median test passed most of them).
 #include <gtest/gtest.h>
 
 #include <array>

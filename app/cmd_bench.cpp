@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
 
 #include "app/commands.hpp"
 #include "core/error.hpp"
@@ -82,12 +84,30 @@ struct BenchOptions {
   bool json = false, no_cell_order = false;
   int record_frames = 0;
   std::string lammps_data;
+  std::string skin = "0.3";  // sigma, or "auto"
 };
+
+// --skin: "auto" (std::nullopt: sim/neighbor/skin.hpp) or a skin > 0 in sigma.
+std::optional<double> parse_skin(const std::string& text) {
+  if (text == "auto") return std::nullopt;
+  double v = 0.0;
+  std::size_t used = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !std::isfinite(v) || !(v > 0.0)) {
+    throw InputError(fmt::format("--skin {}: expected \"auto\" or a skin > 0 (sigma)", text));
+  }
+  return v;
+}
 
 // --- stage 1: the options ------------------------------------------------------------------------------
 void check_options(const BenchOptions& o) {
   if (o.steps < 1) throw InputError(fmt::format("--steps {}: need at least 1", o.steps));
   if (o.threads < 1) throw InputError(fmt::format("--threads {}: need at least 1", o.threads));
+  parse_skin(o.skin);
 }
 
 // --- stage 2: the time loop, timed ---------------------------------------------------------------------
@@ -162,6 +182,8 @@ void print_text(const nlohmann::json& j, const BenchOptions& o) {
   fmt::print("  time loop          {:.4g} s wall, {:.4g} s CPU ({} neighbour-list builds in all)\n",
              j["seconds"].get<double>(), j["cpu_seconds"].get<double>(),
              j["neighbor_builds"].get<std::size_t>());
+  fmt::print("  neighbour list     skin {:.4g} sigma{}, {:.4g} pairs per disk\n", j["skin"].get<double>(),
+             j["skin_auto"].get<bool>() ? " (auto)" : "", j["list_pairs_per_disk"].get<double>());
   fmt::print("  memory             {:.1f} bytes per disk\n", j["bytes_per_disk"].get<double>());
   fmt::print("  final state hash   {}\n", j["state_hash"].get<std::string>());
   if (j.contains("record_fraction_at_100_fps")) {
@@ -186,6 +208,11 @@ void add_bench_command(CLI::App& app, int& status) {
   cmd->add_option("--steps", o->steps, "time steps timed")->capture_default_str();
   cmd->add_option("--threads", o->threads, "OpenMP threads")->capture_default_str();
   cmd->add_flag("--json", o->json, "one JSON object");
+  cmd->add_option(
+         "--skin", o->skin,
+         "neighbour-list skin in sigma, or \"auto\": chosen from the scene's gaps, speeds, dt and the "
+         "rebuild cost (sim/neighbor/skin.hpp)")
+      ->capture_default_str();
   cmd->add_flag("--no-cell-order", o->no_cell_order, "keep the generation order (no renumbering by cell)");
   cmd->add_option(
       "--record-frames", o->record_frames,
@@ -207,7 +234,8 @@ void add_bench_command(CLI::App& app, int& status) {
       status = 0;
       return;
     }
-    sim::Simulation simulation(sim::State::from_initial(setup.ic), setup.box, setup.law, setup.dt);
+    sim::Simulation simulation(sim::State::from_initial(setup.ic), setup.box, setup.law, setup.dt,
+                               parse_skin(o->skin));
     simulation.set_threads(o->threads);
     simulation.set_cell_order(!o->no_cell_order);
     simulation.advance(1);  // warm-up: the thread team, first touch of the foreign buffers
@@ -225,6 +253,10 @@ void add_bench_command(CLI::App& app, int& status) {
         {"cpu_seconds", loop.cpu},
         {"bytes_per_disk", static_cast<double>(simulation.bytes()) / static_cast<double>(n)},
         {"neighbor_builds", simulation.neighbors().builds()},
+        {"skin", simulation.skin()},
+        {"skin_auto", simulation.auto_skin()},
+        {"list_pairs_per_disk",
+         static_cast<double>(simulation.neighbors().pair_count()) / static_cast<double>(n)},
         {"cell_order", !o->no_cell_order},
         {"state_hash", state_hash(simulation.state())}};
     if (o->record_frames > 0) time_recording(simulation, setup, o->record_frames, loop, o->steps, j);

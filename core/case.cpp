@@ -395,6 +395,15 @@ void parse_run(Section s, const Units& u, RunSpec& r, bool needs_t_end) {
   r.observe_interval = u.time(s.number("observe_interval", 0.0, Accept::non_negative));
   r.frame_interval = u.time(s.number("frame_interval", 0.0, Accept::non_negative));
   r.threads = static_cast<int>(s.integer("threads", 1, 1));
+  if (const auto* skin = s.find("skin")) {
+    if (skin->is_string() && skin->as_string()->get() == "auto") {
+      r.skin.reset();
+    } else if (skin->is_number() && std::isfinite(number_of(*skin)) && number_of(*skin) > 0.0) {
+      r.skin = number_of(*skin);  // sigma in every unit system
+    } else {
+      throw s.error(skin, "skin", "expected \"auto\" or a skin > 0 (sigma)");
+    }
+  }
   r.checkpoint_wall_interval = s.number("checkpoint_wall_interval", 60.0, Accept::non_negative);
   r.checkpoint_interval = u.time(s.number("checkpoint_interval", 0.0, Accept::non_negative));
   if (s.table().contains("impact_time")) {
@@ -1072,6 +1081,13 @@ std::string Case::resolved_toml() const {
   if (run.dt_max > 0.0) r.insert("dt_max", run.dt_max);
   if (run.integrator != Integrator::verlet) r.insert("integrator", std::string(to_string(run.integrator)));
   if (run.max_overlap_fraction != 0.1) r.insert("max_overlap_fraction", run.max_overlap_fraction);
+  if (run.skin != std::optional<double>(default_skin)) {
+    if (run.skin) {
+      r.insert("skin", *run.skin);
+    } else {
+      r.insert("skin", "auto");
+    }
+  }
   root.insert("run", std::move(r));
   if (film.enabled) {
     const auto& m = film.imperfections;

@@ -122,6 +122,8 @@ struct ModelSpec {
 // 1e-5 <= v <= 1e-3.
 inline constexpr double default_steps_per_contact = 200.0;
 inline constexpr double default_friction_dt_fraction = 0.5;
+// The neighbour list's skin (sigma) unless run.skin says otherwise (sim/neighbor/neighbor_list.hpp).
+inline constexpr double default_skin = 0.3;
 
 struct RunSpec {
   double t_end = 0.0;        // tau
@@ -139,6 +141,10 @@ struct RunSpec {
   double observe_interval = 0.0;     // tau; 0 = every step
   double frame_interval = 0.0;       // tau; 0 = no frames
   int threads = 1;
+  // run.skin: the neighbour list's skin, sigma (reduced in every unit system, like the model's parameters);
+  // std::nullopt = "auto", the skin chosen from the scene (sim/neighbor/skin.hpp). It changes no physics, only
+  // the cost and the last bits (the order of the force sums).
+  std::optional<double> skin = default_skin;
   // Checkpoints of `granbench run` (sim/checkpoint.hpp): every checkpoint_wall_interval seconds of wall time
   // (0 = never) and every checkpoint_interval of simulated time (tau; 0 = never). They do not change the
   // run's results, so resolved_toml() does not echo them (a resumed run may change them).

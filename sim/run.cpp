@@ -254,7 +254,7 @@ RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, co
                           c.run.dt_max > 0.0 ? c.run.dt_max : std::numeric_limits<double>::infinity()};
   double dt = initial_step(c, law, state, field);
   Simulation sim(std::move(state), Box{c.box.width, c.box.height, c.box.walls == core::Walls::specular}, law,
-                 dt);
+                 dt, c.run.skin);
   sim.set_field(field);
   sim.set_threads(std::max(1, c.run.threads));
   sim.set_cell_order(true);  // disks renumbered by cell at each rebuild: frames go out through state().id

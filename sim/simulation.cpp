@@ -39,12 +39,34 @@ Observables observe(const State& s, const NeighborList& list, const Field& field
   return o;
 }
 
-Simulation::Simulation(State state, Box box, contact::AnyLawParams law, double dt, double skin)
-    : state_(std::move(state)), box_(box), law_(law), dt_(dt), list_(skin) {
+Simulation::Simulation(State state, Box box, contact::AnyLawParams law, double dt, std::optional<double> skin)
+    : state_(std::move(state)),
+      box_(box),
+      law_(law),
+      dt_(dt),
+      list_(skin.value_or(core::default_skin)),
+      auto_skin_(!skin) {
   GB_ASSERT(dt_ > 0.0 && std::isfinite(dt_), "time step {}", dt_);
+  GB_ASSERT(!skin || (*skin >= 0.0 && std::isfinite(*skin)), "skin = {}", skin.value_or(0.0));
   set_threads(1);
-  rebuild();
+  if (auto_skin_) {
+    choose_skin_now();
+  } else {
+    rebuild();
+  }
   refresh_forces();
+}
+
+void Simulation::choose_skin_now() {
+  if (!auto_skin_) return;
+  // The fastest speed a disk is expected to reach: auto_time_step's bound (a field's largest drop included).
+  double v2 = 0.0;
+  for (std::size_t i = 0; i < state_.size(); ++i)
+    v2 = std::max(v2, state_.vx[i] * state_.vx[i] + state_.vy[i] * state_.vy[i]);
+  if (field_.on) v2 += 2.0 * field_.largest_drop();
+  skin_choice_ = choose_skin(state_, dt_, std::sqrt(v2), core::default_skin);
+  list_.set_skin(skin_choice_.skin);
+  rebuild();
 }
 
 void Simulation::set_threads(int threads) {
@@ -167,6 +189,13 @@ void Simulation::step_once(double h) {
 }
 
 double Simulation::adaptive_dt(const AdaptiveRule& rule) {
+  if (auto_skin_) {  // adaptive steps keep the default skin (the constructor's comment)
+    auto_skin_ = false;
+    if (list_.skin() != core::default_skin) {
+      list_.set_skin(core::default_skin);
+      rebuild();
+    }
+  }
   auto e = disk_extremes(state_, list_, box_);
   if (e.d_max > 0.25 * list_.skin()) {
     rebuild();
@@ -204,6 +233,7 @@ std::int64_t Simulation::advance_to(double t_stop, const AdaptiveRule& rule, std
 
 void Simulation::set_field(const Field& field) {
   field_ = field;
+  choose_skin_now();
   refresh_forces();
 }
 

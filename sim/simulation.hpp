@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "sim/integrate/symplectic_euler.hpp"
 #include "sim/integrate/velocity_verlet.hpp"
 #include "sim/neighbor/neighbor_list.hpp"
+#include "sim/neighbor/skin.hpp"
 #include "sim/state.hpp"
 
 namespace gb::sim {
@@ -48,14 +50,24 @@ Observables observe(const State& s, const NeighborList& list, const Field& field
 
 class Simulation {
  public:
-  // Builds the neighbour list and evaluates the initial forces.
-  Simulation(State state, Box box, contact::AnyLawParams law, double dt, double skin = 0.3);
+  // Builds the neighbour list and evaluates the initial forces. skin: the neighbour list's skin (sigma), or
+  // std::nullopt for the skin chosen from the scene (choose_skin, sim/neighbor/skin.hpp: from the initial
+  // state, dt and the fastest disk's speed, chosen again when a field is set). With adaptive steps an auto
+  // skin becomes core::default_skin at the first adaptive_dt(): the free-flight step is bounded by
+  // skin/(4 v_max) there, which the rule of choose_skin does not weigh.
+  Simulation(State state, Box box, contact::AnyLawParams law, double dt,
+             std::optional<double> skin = core::default_skin);
 
   void advance(std::int64_t steps);
 
   const State& state() const { return state_; }
   const Box& box() const { return box_; }
   const NeighborList& neighbors() const { return list_; }
+  double skin() const { return list_.skin(); }
+  bool auto_skin() const { return auto_skin_; }  // the skin is choose_skin's (until adaptive_dt() ran)
+  // The last choice of the rule (meaningful while auto_skin()): the skin, listed pairs per disk, steps
+  // between rebuilds and the modelled cost.
+  const SkinChoice& skin_choice() const { return skin_choice_; }
   const contact::AnyLawParams& law() const { return law_; }
   double dt() const { return dt_; }
   // step * dt for fixed steps; the sum of the steps taken once advance_to() has run.
@@ -114,6 +126,7 @@ class Simulation {
 
  private:
   void rebuild();            // neighbour list (and cell order); sizes the foreign-force buffers
+  void choose_skin_now();    // with an auto skin: choose_skin from the state, dt and field, and rebuild
   void step_once(double h);  // one step of the integrator, one thread (not the fused Verlet loop)
   void reserve_foreign();    // capacity for every pair whose partner lies in another thread's range
 
@@ -123,6 +136,8 @@ class Simulation {
   double dt_;
   Field field_;
   NeighborList list_;
+  bool auto_skin_ = false;
+  SkinChoice skin_choice_;
   std::int64_t step_ = 0;
   core::Integrator integrator_ = core::Integrator::verlet;
   GearHistory gear_;

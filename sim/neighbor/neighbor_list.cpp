@@ -14,6 +14,13 @@ void NeighborList::remember_positions(const State& s) {
   ++builds_;
 }
 
+void NeighborList::set_skin(double skin) {
+  GB_ASSERT(skin >= 0.0 && std::isfinite(skin), "skin = {}", skin);
+  skin_ = skin;
+  x0_.clear();
+  y0_.clear();
+}
+
 bool NeighborList::needs_rebuild(const State& s) const {
   const std::size_t n = s.size();
   if (x0_.size() != n) return true;

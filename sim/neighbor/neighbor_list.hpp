@@ -26,6 +26,8 @@ class NeighborList {
   bool needs_rebuild(const State& s) const;
 
   double skin() const { return skin_; }
+  // A new skin (sigma, >= 0): the list is invalid until the next build (needs_rebuild() is true).
+  void set_skin(double skin);
   std::size_t pair_count() const { return neighbors_.size(); }
   std::size_t builds() const { return builds_; }
   const std::vector<std::uint32_t>& start() const { return start_; }

@@ -9,3 +9,6 @@ gb_add_test(sim_threads_tests SOURCES threads_test.cpp LIBS gb::sim)
 
 # run.integrator and run.dt = "adaptive" (docs/model.md, "Methods").
 gb_add_test(sim_methods_tests SOURCES methods_test.cpp LIBS gb::sim)
+
+# The neighbour list's skin chosen from the scene (run.skin = "auto", sim/neighbor/skin.hpp).
+gb_add_test(sim_skin_tests SOURCES skin_test.cpp LIBS gb::sim)

@@ -61,7 +61,7 @@ for cfg in $CONFIGS; do
   for rep in $(seq 1 "$REPS"); do
     for gbskin in 0.3 "$GB_SKIN2"; do
       gbjson=$("$GB" bench --scene "$scene" --n "$n" --steps "$steps" --threads "$threads" --skin "$gbskin" --json)
-      read -r rate used cpurate < <(python3 -c 'import json,sys; j=json.loads(sys.argv[1]); print(j["particle_steps_per_s"], j["skin"], j["n"] * j["steps"] / j["cpu_seconds"])' "$gbjson")
+      read -r rate used cpurate < <(python3 -c 'import json,sys; j=json.loads(sys.argv[1]); print(j["particle_steps_per_s"], "%.4g" % j["skin"], j["n"] * j["steps"] / j["cpu_seconds"])' "$gbjson")
       code=granbench; [[ $gbskin == 0.3 ]] || code=granbench_skin2
       [[ $code == granbench ]] && printf '%s\t%s\t%s\t%s\tgranbench\t%s\t%s\n' "$scene" "$n" "$threads" "$steps" "$rep" "$rate" >>"$results"
       printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$scene" "$n" "$threads" "$steps" "$code" "$gbskin=$used" "$rep" "$rate" "$cpurate" >>"$skins"
@@ -93,12 +93,12 @@ for r in rows:
     if k not in keys:
         keys.append(k)
 codes = ("granbench", "granbench_skin2", "lammps", "lammps_skin2")
-skin2 = {c: next((r["skin"] for r in rows if r["code"] == c), "") for c in ("granbench_skin2", "lammps_skin2")}
+def skin_of(k, code):  # the skin asked for and, for granbench, the one used ("auto=0.251")
+    return next((r["skin"] for r in rows if (r["scene"], int(r["n"]), int(r["threads"])) == k and r["code"] == code), "")
 for column, what in (("particle_steps_per_s", "wall"), ("cpu_particle_steps_per_s", "CPU")):
-    print(f"particle-steps per {what} second, medians; granbench skin 0.3 and {skin2['granbench_skin2']}, "
-          f"LAMMPS skin 0.3 and {skin2['lammps_skin2']}")
-    print(f"{'scene':<9} {'N':>8} {'threads':>7} {'gb 0.3':>10} {'gb skin2':>10} {'LAMMPS 0.3':>10}"
-          f" {'LAMMPS sk2':>10} {'0.3/0.3':>7} {'gb2/lmp2':>8} {'gb.3/lmp2':>9}")
+    print(f"particle-steps per {what} second, medians; gb2, lmp2 = granbench and LAMMPS at their second skins")
+    print(f"{'scene':<9} {'N':>8} {'threads':>7} {'gb 0.3':>10} {'gb2':>10} {'LAMMPS 0.3':>10}"
+          f" {'lmp2':>10} {'0.3/0.3':>7} {'gb2/lmp2':>8} {'gb.3/lmp2':>9}  skins gb2, lmp2")
     for k in keys:
         med = {}
         for code in codes:
@@ -107,7 +107,8 @@ for column, what in (("particle_steps_per_s", "wall"), ("cpu_particle_steps_per_
             med[code] = statistics.median(v)
         print(f"{k[0]:<9} {k[1]:>8} {k[2]:>7} {med['granbench']:>10.3e} {med['granbench_skin2']:>10.3e}"
               f" {med['lammps']:>10.3e} {med['lammps_skin2']:>10.3e} {med['granbench']/med['lammps']:>7.2f}"
-              f" {med['granbench_skin2']/med['lammps_skin2']:>8.2f} {med['granbench']/med['lammps_skin2']:>9.2f}")
+              f" {med['granbench_skin2']/med['lammps_skin2']:>8.2f} {med['granbench']/med['lammps_skin2']:>9.2f}"
+              f"  {skin_of(k, 'granbench_skin2')}, {skin_of(k, 'lammps_skin2')}")
 PY
 # Kept whole or not at all: a run cut short leaves the previous results.tsv in place.
 mkdir -p "$BENCH_OUT"

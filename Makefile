@@ -78,11 +78,12 @@ baseline: build
 suite: build
 	$(GRANBENCH) gate cases --variant full --out run/full
 
-# The simulator against LAMMPS side by side (speed; then the cases' LAMMPS cross-checks: bench.sh has installed
-# lmp), then the fits and PIV micro-benchmarks (medians of 5), then the
+# The simulator against LAMMPS side by side (speed: granbench at skin 0.3 and "auto", LAMMPS at skin 0.3 and at 0.1,
+# tuned for the approach scene, the same dt; GB_SKIN2 and LMP_SKIN2 choose the second skins; then the cases' LAMMPS
+# cross-checks: bench.sh has installed lmp), then the fits and PIV micro-benchmarks (medians of 5), then the
 # four experiment benchmarks as written (10 s each with PIV of both films, ensembles of 8) and their group.
 bench: build
-	@scripts/bench.sh $(GRANBENCH)
+	@GB_SKIN2=$(or $(GB_SKIN2),auto) LMP_SKIN2=$(or $(LMP_SKIN2),0.1) scripts/bench.sh $(GRANBENCH)
 	$(GRANBENCH) suite cases/default cases/jamming_circle --variant ci --threads 1 --out run/bench/lammps-check
 	$(BUILD)/fits/bench_fits --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 	$(BUILD)/piv/bench_piv --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

@@ -3,10 +3,12 @@
 # N and thread scaling of granbench alone (docs/performance.md): cost per disk-step from N = 1e3 to 1e6 for both
 # scenes, one and two threads, REPS alternating runs per row (medians), about STEPS_BUDGET particle-steps per run.
 #   bench/scaling.sh build/app/granbench
+# SKIN (default 0.3): the neighbour-list skin of every run, a number in sigma or "auto" (docs/performance.md).
 set -euo pipefail
 GB=${1:?usage: bench/scaling.sh path/to/granbench}
 REPS=${REPS:-5}
 STEPS_BUDGET=${STEPS_BUDGET:-20000000}
+SKIN=${SKIN:-0.3}
 CONFIGS=${CONFIGS:-"1000:1 10000:1 100000:1 1000000:1 10000:2 100000:2 1000000:2"}
 OUT=$(mktemp /tmp/granbench-scaling.XXXXXX.tsv)
 echo "scaling: $(nproc) CPUs, load $(cut -d' ' -f1-3 /proc/loadavg) (shared machine: medians)" >&2
@@ -15,7 +17,7 @@ for rep in $(seq 1 "$REPS"); do
     for cfg in $CONFIGS; do
       IFS=: read -r n threads <<<"$cfg"
       steps=$(( STEPS_BUDGET / n )); (( steps < 10 )) && steps=10
-      "$GB" bench --scene "$scene" --n "$n" --steps "$steps" --threads "$threads" --json |
+      "$GB" bench --scene "$scene" --n "$n" --steps "$steps" --threads "$threads" --skin "$SKIN" --json |
         python3 -c 'import json,sys; d=json.load(sys.stdin); print(d["scene"], d["n"], d["threads"], d["particle_steps_per_s"], d["cpu_seconds"]/d["seconds"], d["bytes_per_disk"], d["contacts_per_disk"], sep="\t")' >>"$OUT"
     done
   done

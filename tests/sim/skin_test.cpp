@@ -11,6 +11,7 @@
 #include <random>
 #include <set>
 #include <utility>
+#include <vector>
 
 #include "core/case.hpp"
 #include "core/error.hpp"
@@ -188,6 +189,33 @@ TEST(AutoSkin, SameStateAsAWideSkin) {
     ASSERT_NEAR(a.state().vx[i], b.state().vx[i], 1e-10 * v_max) << i;
     ASSERT_NEAR(a.state().vy[i], b.state().vy[i], 1e-10 * v_max) << i;
   }
+}
+
+// A run resumed from a checkpoint (Simulation::restore) chooses its auto skin from the same initial state, so it
+// rebuilds the very list the interrupted run held and continues bit for bit (as with a fixed skin).
+TEST(AutoSkin, RestoreContinuesBitForBit) {
+  const double v_max = 2e-3, box = 40.0;
+  const State s0 = gas(150, box, v_max, 9);
+  const contact::AnyLawParams law = HertzViscoelastic::Params{};
+  const double dt = auto_time_step(law, s0, 200.0, 0.5);
+  Simulation whole(s0, Box{box, box, true}, law, dt, std::nullopt);
+  whole.set_cell_order(true);
+  Simulation first(s0, Box{box, box, true}, law, dt, std::nullopt);
+  first.set_cell_order(true);
+  whole.advance(1200);
+  first.advance(700);
+  const auto& l = first.neighbors();
+  const std::vector<double> x0(l.reference_x(), l.reference_x() + s0.size());
+  const std::vector<double> y0(l.reference_y(), l.reference_y() + s0.size());
+  Simulation resumed(s0, Box{box, box, true}, law, dt, std::nullopt);
+  resumed.set_cell_order(true);
+  resumed.restore(first.state(), first.step(), x0, y0);
+  resumed.advance(500);
+  EXPECT_EQ(resumed.skin(), whole.skin());
+  EXPECT_GE(whole.neighbors().builds(), 3u);
+  EXPECT_EQ(resumed.state().x, whole.state().x);
+  EXPECT_EQ(resumed.state().vx, whole.state().vx);
+  EXPECT_EQ(resumed.state().omega, whole.state().omega);
 }
 
 // Adaptive steps are bounded by skin/(4 v_max): an auto skin gives way to the default there.

@@ -90,7 +90,7 @@ TEST(SkinRule, DisksAtRestKeepTheDefault) {
   EXPECT_TRUE(std::isinf(c.steps_between_builds));
 }
 
-// A gas of 150 disks (phi ~ 0.3, random speeds up to v_max, seeded) with two extra disks flying head-on at
+// A gas of n disks (phi ~ 0.3, random speeds up to v_max, seeded) with two extra disks flying head-on at
 // v_max each: the auto skin's list, rebuilt as the run goes, gives at every step exactly the touching pairs
 // and the forces of the all-pairs reference (forces to round-off: the sums run in another order).
 State gas(std::size_t n, double box, double v_max, std::uint64_t seed) {
@@ -136,6 +136,8 @@ std::set<std::pair<std::int64_t, std::int64_t>> touching(const State& s, const N
   return out;
 }
 
+// 150 disks: with 100, a list rebuilt only after a disk moved the full skin (instead of half of it) happens to
+// miss no contact in this run; with 150 it misses one at step 1013.
 TEST(AutoSkin, NeverMissesAContactAgainstAllPairs) {
   const double v_max = 2e-3, box = 40.0;
   State s0 = gas(150, box, v_max, 3);

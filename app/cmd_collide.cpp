@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// granbench collide --v V [--b B] [--A A --beta BETA --mu MU] [--dt DT] [--json]: one binary collision. The
-// law's options (--A, --beta, --mu) and their defaults are its own parameter table's.
+// granbench collide --v V [--b B] [--A A --beta BETA --mu MU] [--dt DT] [--onset none|exact] [--phase F] [--json]:
+// one binary collision. The law's options (--A, --beta, --mu) and their defaults are its own parameter table's.
 #include <fmt/core.h>
 
 #include <cmath>
@@ -27,6 +27,8 @@ void add_collide_command(CLI::App& app, int& status) {
     double b = 0.0, dt = 0.0, steps_per_contact = core::default_steps_per_contact;
     std::vector<double> law;  // the law's parameters, in the order of its table
     bool json = false;
+    std::string onset = "none";
+    double phase = 0.0;
   };
   auto o = std::make_shared<Options>();
   // One option per parameter of the default law, with the law's own default, unit and description.
@@ -47,6 +49,14 @@ void add_collide_command(CLI::App& app, int& status) {
   }
   cmd->add_option("--dt", o->dt, "time step, tau (default: auto)");
   cmd->add_option("--steps-per-contact", o->steps_per_contact, "auto dt = t_c / this")->capture_default_str();
+  cmd->add_option("--onset", o->onset, "the contact's onset: none or exact (run.onset)")
+      ->check(CLI::IsMember({"none", "exact"}))
+      ->capture_default_str();
+  cmd->add_option(
+         "--phase", o->phase,
+         "where the onset falls in a step: the surfaces meet this fraction of a step before a step's end")
+      ->check(CLI::Range(0.0, 0.999999))
+      ->capture_default_str();
   cmd->add_flag("--json", o->json, "one JSON object");
   cmd->callback([o, parameters, &status] {
     core::ModelSpec model;
@@ -60,6 +70,8 @@ void add_collide_command(CLI::App& app, int& status) {
     setup.law = sim::contact::make_law(model);
     if (o->dt > 0.0) setup.dt = o->dt;
     setup.steps_per_contact = o->steps_per_contact;
+    setup.onset = o->onset == "exact" ? core::Onset::exact : core::Onset::none;
+    setup.phase = o->phase;
     const auto r = sim::collide(setup);
     if (o->json) {
       nlohmann::json j{{"v", setup.v},
@@ -72,6 +84,7 @@ void add_collide_command(CLI::App& app, int& status) {
                        {"contact_time", r.contact_time},
                        {"max_overlap", r.max_overlap},
                        {"dt", r.dt}};
+      if (setup.onset != core::Onset::none) j["onset"] = o->onset;
       fmt::print("{}\n", j.dump());
     } else {
       std::string law;

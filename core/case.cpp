@@ -40,6 +40,7 @@ constexpr Choice<RampSide> side_choices[] = {{"left", RampSide::left},
 constexpr Choice<Integrator> integrator_choices[] = {{"verlet", Integrator::verlet},
                                                      {"gear5", Integrator::gear5},
                                                      {"symplectic_euler", Integrator::symplectic_euler}};
+constexpr Choice<Onset> onset_choices[] = {{"none", Onset::none}, {"exact", Onset::exact}};
 constexpr Choice<Units::System> system_choices[] = {{"reduced", Units::System::reduced},
                                                     {"physical", Units::System::physical}};
 constexpr Choice<TargetSource> target_source_choices[] = {{"simulation", TargetSource::simulation},
@@ -382,6 +383,12 @@ void parse_run(Section s, const Units& u, RunSpec& r, bool needs_t_end) {
     throw s.error(s.find("dt_max"), "dt_max", "applies to dt = \"adaptive\" only");
   }
   r.integrator = s.choice("integrator", Integrator::verlet, integrator_choices);
+  r.onset = s.choice("onset", Onset::none, onset_choices);
+  if (r.onset != Onset::none && r.integrator == Integrator::gear5) {
+    throw s.error(s.find("onset"), "onset",
+                  "applies to integrator = \"verlet\" or \"symplectic_euler\" (Gear's corrector is no sum of "
+                  "force samples)");
+  }
   r.max_overlap_fraction = s.number("max_overlap_fraction", 0.1, Accept::positive);
   if (r.max_overlap_fraction > 1.0) {
     throw s.error(s.find("max_overlap_fraction"), "max_overlap_fraction", "must be in (0, 1]");
@@ -672,6 +679,9 @@ std::string_view to_string(RampSide v) {
 
 std::string_view to_string(Integrator v) {
   return keyword_name(integrator_choices, v);
+}
+std::string_view to_string(Onset v) {
+  return keyword_name(onset_choices, v);
 }
 
 namespace {
@@ -1080,6 +1090,7 @@ std::string Case::resolved_toml() const {
   // Echoed only when not the default, so that the default's resolved text (and case hashes) do not move.
   if (run.dt_max > 0.0) r.insert("dt_max", run.dt_max);
   if (run.integrator != Integrator::verlet) r.insert("integrator", std::string(to_string(run.integrator)));
+  if (run.onset != Onset::none) r.insert("onset", std::string(to_string(run.onset)));
   if (run.max_overlap_fraction != 0.1) r.insert("max_overlap_fraction", run.max_overlap_fraction);
   if (run.skin != std::optional<double>(default_skin)) {
     if (run.skin) {

@@ -24,6 +24,9 @@ enum class RampSide { left, right, bottom, top };
 // run.integrator (sim/integrate/): velocity Verlet with predicted velocities (the default), the fifth-order
 // Gear predictor-corrector, symplectic (semi-implicit) Euler.
 enum class Integrator { verlet, gear5, symplectic_euler };
+// run.onset (sim/contact/onset.hpp): none (today's), or exact: a pair's first step of contact gets the force
+// that makes the steps' impulses integrate the force's singular rise exactly (verlet and symplectic_euler).
+enum class Onset { none, exact };
 
 std::string_view to_string(Walls);
 std::string_view to_string(ClusterShape);
@@ -31,6 +34,7 @@ std::string_view to_string(Packing);
 std::string_view to_string(InitialSource);
 std::string_view to_string(RampSide);
 std::string_view to_string(Integrator);
+std::string_view to_string(Onset);
 
 struct BoxSpec {
   double width = 0.0;  // sigma; the box is [0, width] x [0, height]
@@ -132,6 +136,7 @@ struct RunSpec {
   bool adaptive = false;
   double dt_max = 0.0;  // tau; adaptive steps never exceed it (0: no cap beyond the rule's own)
   Integrator integrator = Integrator::verlet;
+  Onset onset = Onset::none;
   // A run stops as a numerical failure (exit 3) when two disks overlap by more than this fraction of the
   // smaller radius (sim/run.cpp, a step too long for the contact law).
   double max_overlap_fraction = 0.1;

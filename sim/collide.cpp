@@ -41,19 +41,24 @@ CollisionResult collide(const CollisionSetup& setup) {
   if (!(setup.b >= 0.0 && setup.b < 2.0)) {
     throw InputError(fmt::format("collide: b = {}: the impact parameter must be in [0, 2) sigma", setup.b));
   }
+  if (!(setup.phase >= 0.0 && setup.phase < 1.0)) {
+    throw InputError(
+        fmt::format("collide: phase = {}: the onset's place in a step must be in [0, 1)", setup.phase));
+  }
   core::InitialConditions ic;
   ic.push_back(0, 0.0, 0.0, 0.5 * setup.v, 0.0, 0.0, 1.0);
   ic.push_back(1, 0.0, 0.0, -0.5 * setup.v, 0.0, 0.0, 1.0);
   State s = State::from_initial(ic);
   const double dt =
       setup.dt ? *setup.dt : auto_time_step(setup.law, s, setup.steps_per_contact, setup.friction_fraction);
-  const double start_gap = 3.0 * setup.v * dt;
+  const double start_gap = (3.0 - setup.phase) * setup.v * dt;
   const double d = std::sqrt((2.0 + start_gap) * (2.0 + start_gap) - setup.b * setup.b);
   s.x = {-0.5 * d, 0.5 * d};
   s.y = {-0.5 * setup.b, 0.5 * setup.b};
 
   Simulation sim(std::move(s), Box{0.0, 0.0, false}, setup.law, dt);
   sim.set_integrator(setup.integrator);
+  sim.set_onset(setup.onset);
   const double e0 = energy(sim.state());
   const PairFrame before = pair_frame(sim.state());
   const auto obs_before = sim.observe();

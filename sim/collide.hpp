@@ -30,6 +30,10 @@ struct CollisionSetup {
   double steps_per_contact = core::default_steps_per_contact;
   double friction_fraction = core::default_friction_dt_fraction;
   core::Integrator integrator = core::Integrator::verlet;  // run.integrator
+  core::Onset onset = core::Onset::none;                   // run.onset
+  // Where the onset falls in a step: the surfaces start (3 - phase) v dt apart, so they meet phase dt before the
+  // third step's end (0 <= phase < 1; 0: at a step, as always before this option).
+  double phase = 0.0;
 };
 
 struct CollisionResult {

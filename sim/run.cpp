@@ -259,6 +259,7 @@ RunReport run_case(const core::Case& c, const std::filesystem::path& out_dir, co
   sim.set_threads(std::max(1, c.run.threads));
   sim.set_cell_order(true);  // disks renumbered by cell at each rebuild: frames go out through state().id
   sim.set_integrator(c.run.integrator);
+  sim.set_onset(c.run.onset);
   if (adaptive)
     dt = std::min(sim.adaptive_dt(rule), std::max(c.run.t_end, 1e-300));  // the header's: the first
   if (cp) {

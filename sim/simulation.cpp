@@ -156,6 +156,12 @@ void Simulation::set_integrator(core::Integrator integrator) {
   }
 }
 
+void Simulation::set_onset(core::Onset onset) {
+  GB_ASSERT(onset == core::Onset::none || integrator_ != core::Integrator::gear5,
+            "run.onset = exact with the gear5 integrator");
+  onset_ = onset;
+}
+
 void Simulation::step_once(double h) {
   const std::size_t n = state_.size();
   bool moved = false;
@@ -180,8 +186,9 @@ void Simulation::step_once(double h) {
       throw NumericalError(fmt::format("step {} (t = {:.6g} tau): {}", step_ + 1, time() + h, e.what()));
     }
   }
+  const double onset_h = onset_ == core::Onset::exact ? h : 0.0;
   contact::visit_law(law_, [&]<class Law>(const typename Law::Params& p) {
-    contact::accumulate_forces<Law>(p, state_, list_, 0, n, nullptr, true);
+    contact::accumulate_forces<Law>(p, state_, list_, 0, n, nullptr, true, onset_h);
   });
   if (field_.on) add_field_forces(state_, field_, 0, n);
   if (integrator_ == core::Integrator::verlet) final_kick(state_, h, 0, n);
@@ -260,6 +267,7 @@ void Simulation::advance(std::int64_t steps) {
   // exception: it is caught, every thread stops after the same step, and it is rethrown here with the step.
   std::exception_ptr failure;
   std::int64_t done = steps;
+  const double onset_h = onset_ == core::Onset::exact ? dt_ : 0.0;
   contact::visit_law(law_, [&]<class Law>(const typename Law::Params& p) {
     const int n_threads = threads_;
 #pragma omp parallel num_threads(n_threads) if (n_threads > 1)
@@ -298,7 +306,7 @@ void Simulation::advance(std::int64_t steps) {
           if (failure) break;
         }
         if (foreign != nullptr) foreign->clear();
-        contact::accumulate_forces<Law>(p, state_, list_, lo, hi, foreign, true);
+        contact::accumulate_forces<Law>(p, state_, list_, lo, hi, foreign, true, onset_h);
         if (field_.on) add_field_forces(state_, field_, lo, hi);  // [lo, hi) is this thread's own
         if (n_threads > 1) {
 #pragma omp barrier

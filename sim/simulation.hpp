@@ -86,6 +86,12 @@ class Simulation {
   void set_integrator(core::Integrator integrator);
   core::Integrator integrator() const { return integrator_; }
 
+  // run.onset (sim/contact/onset.hpp): with exact, the force of a pair's first step of contact is corrected so
+  // that the steps' impulses integrate its singular rise; none (default) is the plain force, bit for bit. Not
+  // with gear5 (GB_ASSERT; the case parser refuses it).
+  void set_onset(core::Onset onset);
+  core::Onset onset() const { return onset_; }
+
   // Steps of the adaptive rule (sim/adaptive_step.hpp) until time() == t_stop exactly (the last step is cut
   // to land on it, and the one before halved when the remainder would be a sliver), on one thread, with the
   // integrator set; or until max_steps steps were taken. Returns the number of steps taken; dt() is then the
@@ -140,6 +146,7 @@ class Simulation {
   SkinChoice skin_choice_;
   std::int64_t step_ = 0;
   core::Integrator integrator_ = core::Integrator::verlet;
+  core::Onset onset_ = core::Onset::none;
   GearHistory gear_;
   bool variable_ = false;  // advance_to() has run: time_ is the clock
   double time_ = 0.0;      // tau

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "sim/contact/geometry.hpp"
+#include "sim/contact/onset.hpp"
 #include "sim/neighbor/neighbor_list.hpp"
 #include "sim/state.hpp"
 
@@ -86,6 +87,40 @@ inline void compute_batch(const typename Law::Params& params, std::size_t m, Pai
     ofy[c] = f.f_n * ny + f.f_t * nx;
     oti[c] = a_i * f.f_t;
     otj[c] = a_j * f.f_t;
+  }
+}
+
+// run.onset = "exact" (contact/onset.hpp): the pairs of the batch whose contact opened within the last step h
+// get Law::evaluate_onset's force instead of Law::evaluate's. Such a pair touches now and did not at the step's
+// start, whose positions are x - h v with v the drift velocity of the step (State::vx, vy when the forces are
+// computed: v_{n+1/2} of velocity Verlet, v_{n+1} of symplectic Euler). theta, the fraction of the step spent in
+// contact, interpolates the overlap linearly between the two positions. A scalar pass after compute_batch: a
+// pair that is not approaching costs one product, an approaching one the distance at the step's start; the
+// square roots only for the new contacts.
+template <class Law>
+inline void correct_onsets(const typename Law::Params& p, std::size_t m, PairBatch& b, double h,
+                           const double* __restrict vx, const double* __restrict vy) noexcept {
+  for (std::size_t c = 0; c < m; ++c) {
+    if (!(b.dvx[c] * b.dx[c] + b.dvy[c] * b.dy[c] < 0.0)) continue;  // not approaching
+    const std::size_t i = b.i[c], j = b.j[c];
+    const double px = b.dx[c] - h * (vx[i] - vx[j]), py = b.dy[c] - h * (vy[i] - vy[j]);
+    const double r2_prev = px * px + py * py;
+    if (r2_prev < b.rsum[c] * b.rsum[c]) continue;  // touching at the step's start too
+    const double r = std::sqrt(b.r2[c]);
+    const double inv_r = 1.0 / r;
+    const double xi = b.rsum[c] - r, xi_prev = b.rsum[c] - std::sqrt(r2_prev);  // xi_prev <= 0 < xi
+    const double theta = xi / (xi - xi_prev);
+    const double nx = b.dx[c] * inv_r, ny = b.dy[c] * inv_r;
+    const double q = b.ri[c] / b.rsum[c];
+    const double a_i = r * q, a_j = r - a_i;
+    const double dvx = b.dvx[c], dvy = b.dvy[c];
+    const Geometry g{xi, -(dvx * nx + dvy * ny), -dvx * ny + dvy * nx - (b.wi[c] * a_i + b.wj[c] * a_j),
+                     (b.rsum[c] - b.ri[c]) * q};
+    const Force f = Law::evaluate_onset(p, g, theta, h);
+    b.fx[c] = f.f_n * nx - f.f_t * ny;
+    b.fy[c] = f.f_n * ny + f.f_t * nx;
+    b.ti[c] = a_i * f.f_t;
+    b.tj[c] = a_j * f.f_t;
   }
 }
 
@@ -163,9 +198,13 @@ inline void scatter_batch(std::size_t m, const PairBatch& b, double* __restrict 
 //   scatter  in list order: the sums on i (local, added to fx[i] after its last pair) and on j
 // Every pair sees the same floating-point operations as in the plain loop (IEEE sqrt and division are exact
 // in SIMD too), and the sums are taken in the same order: the result does not depend on the batching.
+// onset_h > 0 (run.onset = "exact"): the step h just taken; the pairs whose contact opened within it get the
+// onset's corrected force (detail::correct_onsets) between compute and scatter. 0: no correction, and no
+// instruction of the loop changes.
 template <class Law>
 void accumulate_forces(const typename Law::Params& p, State& s, const NeighborList& list, std::size_t lo,
-                       std::size_t hi, std::vector<ForeignForce>* foreign, bool zeroed = false) noexcept {
+                       std::size_t hi, std::vector<ForeignForce>* foreign, bool zeroed = false,
+                       double onset_h = 0.0) noexcept {
   // hot loop: no allocation, no virtual calls
   if (!zeroed) {
     std::fill(s.fx.begin() + static_cast<std::ptrdiff_t>(lo), s.fx.begin() + static_cast<std::ptrdiff_t>(hi),
@@ -216,12 +255,14 @@ void accumulate_forces(const typename Law::Params& p, State& s, const NeighborLi
       b.j[m] = static_cast<std::uint32_t>(j);
       if (++m == detail::batch_size) {
         detail::compute_batch_best<Law>(p, m, b, avx2);
+        if (onset_h > 0.0) detail::correct_onsets<Law>(p, m, b, onset_h, s.vx.data(), s.vy.data());
         detail::scatter_batch(m, b, fx, fy, tq, lo, hi, foreign, sums);
         m = 0;
       }
     }
   }
   detail::compute_batch_best<Law>(p, m, b, avx2);
+  if (onset_h > 0.0) detail::correct_onsets<Law>(p, m, b, onset_h, s.vx.data(), s.vy.data());
   detail::scatter_batch(m, b, fx, fy, tq, lo, hi, foreign, sums);
   if (hi > lo) {
     fx[sums.i] += sums.fx;

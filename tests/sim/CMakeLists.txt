@@ -12,3 +12,6 @@ gb_add_test(sim_methods_tests SOURCES methods_test.cpp LIBS gb::sim)
 
 # The neighbour list's skin chosen from the scene (run.skin = "auto", sim/neighbor/skin.hpp).
 gb_add_test(sim_skin_tests SOURCES skin_test.cpp LIBS gb::sim)
+
+# run.onset = "exact" (sim/contact/onset.hpp; docs/model.md, "The contact's onset").
+gb_add_test(sim_onset_tests SOURCES onset_test.cpp LIBS gb::sim)

@@ -39,6 +39,7 @@
 #include "core/params.hpp"
 #include "sim/contact/geometry.hpp"
 #include "sim/contact/law_parameter.hpp"
+#include "sim/contact/onset.hpp"
 
 namespace gb::sim::contact {
 
@@ -89,6 +90,24 @@ struct HertzViscoelastic {
     // sqrt(2 R* xi): one square root; for R* = 1/2 the product is xi itself, so unit disks get sqrt(xi) exactly
     const double sqrt_xi = std::sqrt(2.0 * g.r_eff * g.delta);
     const double f_n = std::max(0.0, sqrt_xi * (hertz_k * g.delta + p.k_damp() * g.delta_dot));
+    const double f_t = std::min(p.beta() * std::abs(g.v_t), p.mu() * f_n);
+    return {f_n, g.v_t > 0.0 ? -f_t : f_t};
+  }
+
+  // The force of a pair's first step of contact with the onset's impulse error removed (contact/onset.hpp):
+  // theta in (0, 1] the fraction of the step h spent in contact, u = xi' the approach speed,
+  //   F_n + dF,  dF = -sqrt(2R*) u^{3/2} ((3/2) k A h^{1/2} zeta(-1/2, theta) + k u h^{3/2} zeta(-3/2, theta)),
+  // and the friction bound mu (F_n + dF).
+  [[nodiscard]] static Force evaluate_onset(const Params& p, const Geometry& g, double theta,
+                                            double h) noexcept {
+    const double c = radius_factor(g.r_eff);
+    const double u = g.delta_dot;
+    const double a = c * p.k_damp() * u * std::sqrt(u);  // F = a tau^{1/2} + b tau^{3/2} + ...
+    const double b = c * hertz_k * u * u * std::sqrt(u);
+    const double df = -(a * std::sqrt(h) * hurwitz_zeta_half(-0.5, theta) +
+                        b * h * std::sqrt(h) * hurwitz_zeta_half(-1.5, theta));
+    const double sqrt_xi = std::sqrt(2.0 * g.r_eff * g.delta);
+    const double f_n = std::max(0.0, sqrt_xi * (hertz_k * g.delta + p.k_damp() * g.delta_dot) + df);
     const double f_t = std::min(p.beta() * std::abs(g.v_t), p.mu() * f_n);
     return {f_n, g.v_t > 0.0 ? -f_t : f_t};
   }

@@ -120,6 +120,17 @@ struct LinearDashpot {
     return {f_n, g.v_t > 0.0 ? -f_t : f_t};
   }
 
+  // The force of a pair's first step of contact with the onset's impulse error removed (contact/onset.hpp): the
+  // dashpot's jump gamma u at the onset (u = xi'), sampled first at theta h into the contact, adds
+  // h gamma u zeta(0, theta) = h gamma u (1/2 - theta) to the steps' sum of impulses; F_n - gamma u (1/2 - theta)
+  // removes it. The spring's O(tau) rise (an O(h^2) term, which needs the pair's mass) is left.
+  [[nodiscard]] static Force evaluate_onset(const Params& p, const Geometry& g, double theta,
+                                            double) noexcept {
+    const double f_n = p.k() * g.delta + p.gamma() * g.delta_dot * (0.5 + theta);
+    const double f_t = std::min(p.beta() * std::abs(g.v_t), p.mu() * std::max(0.0, f_n));
+    return {f_n, g.v_t > 0.0 ? -f_t : f_t};
+  }
+
   // The undamped spring's half period pi sqrt(m_eff/k) (shorter than the damped t_c: the auto step's bound).
   static double contact_time(const Params& p, double m_eff, double, double) {
     return M_PI * std::sqrt(m_eff / p.k());

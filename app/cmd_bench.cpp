@@ -85,6 +85,7 @@ struct BenchOptions {
   int record_frames = 0;
   std::string lammps_data;
   std::string skin = "0.3";  // sigma, or "auto"
+  std::string onset = "none";
 };
 
 // --skin: "auto" (std::nullopt: sim/neighbor/skin.hpp) or a skin > 0 in sigma.
@@ -214,6 +215,9 @@ void add_bench_command(CLI::App& app, int& status) {
          "rebuild cost (sim/neighbor/skin.hpp)")
       ->capture_default_str();
   cmd->add_flag("--no-cell-order", o->no_cell_order, "keep the generation order (no renumbering by cell)");
+  cmd->add_option("--onset", o->onset, "the contact's onset: none or exact (run.onset)")
+      ->check(CLI::IsMember({"none", "exact"}))
+      ->capture_default_str();
   cmd->add_option(
       "--record-frames", o->record_frames,
       "also time this many frames + observables written to a temporary HDF5 file, and report their "
@@ -238,6 +242,7 @@ void add_bench_command(CLI::App& app, int& status) {
                                parse_skin(o->skin));
     simulation.set_threads(o->threads);
     simulation.set_cell_order(!o->no_cell_order);
+    simulation.set_onset(o->onset == "exact" ? core::Onset::exact : core::Onset::none);
     simulation.advance(1);  // warm-up: the thread team, first touch of the foreign buffers
     const LoopTiming loop = time_steps(simulation, o->steps);
 
@@ -259,6 +264,7 @@ void add_bench_command(CLI::App& app, int& status) {
          static_cast<double>(simulation.neighbors().pair_count()) / static_cast<double>(n)},
         {"cell_order", !o->no_cell_order},
         {"state_hash", state_hash(simulation.state())}};
+    if (o->onset != "none") j["onset"] = o->onset;
     if (o->record_frames > 0) time_recording(simulation, setup, o->record_frames, loop, o->steps, j);
     if (o->json) {
       fmt::print("{}\n", j.dump());

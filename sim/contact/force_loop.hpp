@@ -47,6 +47,8 @@ struct PairBatch {
   alignas(64) double dx[batch_size], dy[batch_size], r2[batch_size], rsum[batch_size], ri[batch_size];
   alignas(64) double dvx[batch_size], dvy[batch_size], wi[batch_size], wj[batch_size];
   alignas(64) double fx[batch_size], fy[batch_size], ti[batch_size], tj[batch_size];
+  alignas(64) double hvx[batch_size],
+      hvy[batch_size];  // run.onset = "exact" only: the drift velocities' v_i - v_j
   std::uint32_t i[batch_size], j[batch_size];
 };
 
@@ -91,24 +93,30 @@ inline void compute_batch(const typename Law::Params& params, std::size_t m, Pai
 }
 
 // run.onset = "exact" (contact/onset.hpp): the pairs of the batch whose contact opened within the last step h
-// get Law::evaluate_onset's force instead of Law::evaluate's. Such a pair touches now and did not at the step's
-// start, whose positions are x - h v with v the drift velocity of the step (State::vx, vy when the forces are
-// computed: v_{n+1/2} of velocity Verlet, v_{n+1} of symplectic Euler). theta, the fraction of the step spent in
-// contact, interpolates the overlap linearly between the two positions. A scalar pass after compute_batch: a
-// pair that is not approaching costs one product, an approaching one the distance at the step's start; the
-// square roots only for the new contacts.
+// get Law::evaluate_onset's force instead of Law::evaluate's. Such a pair touches now, approaches, and did not
+// touch at the step's start, whose separation is d - h (v_i - v_j) with v the step's drift velocity (State::vx,
+// vy when the forces are computed: v_{n+1/2} of velocity Verlet, v_{n+1} of symplectic Euler; gathered into
+// hvx, hvy). theta, the fraction of the step spent in contact, interpolates the overlap linearly between the
+// two. The test runs on the whole batch without branches (vectorised); the square roots and the law only for
+// the new contacts, which are few.
 template <class Law>
-inline void correct_onsets(const typename Law::Params& p, std::size_t m, PairBatch& b, double h,
-                           const double* __restrict vx, const double* __restrict vy) noexcept {
+inline void correct_onsets(const typename Law::Params& p, std::size_t m, PairBatch& b, double h) noexcept {
+  alignas(64) unsigned char is_new[batch_size];
+  unsigned any = 0;
   for (std::size_t c = 0; c < m; ++c) {
-    if (!(b.dvx[c] * b.dx[c] + b.dvy[c] * b.dy[c] < 0.0)) continue;  // not approaching
-    const std::size_t i = b.i[c], j = b.j[c];
-    const double px = b.dx[c] - h * (vx[i] - vx[j]), py = b.dy[c] - h * (vy[i] - vy[j]);
-    const double r2_prev = px * px + py * py;
-    if (r2_prev < b.rsum[c] * b.rsum[c]) continue;  // touching at the step's start too
+    const double px = b.dx[c] - h * b.hvx[c], py = b.dy[c] - h * b.hvy[c];
+    const bool approaching = b.dvx[c] * b.dx[c] + b.dvy[c] * b.dy[c] < 0.0;
+    const bool apart_before = px * px + py * py >= b.rsum[c] * b.rsum[c];
+    is_new[c] = static_cast<unsigned char>(approaching & apart_before);
+    any |= is_new[c];
+  }
+  if (any == 0) return;
+  for (std::size_t c = 0; c < m; ++c) {
+    if (is_new[c] == 0) continue;
+    const double px = b.dx[c] - h * b.hvx[c], py = b.dy[c] - h * b.hvy[c];
     const double r = std::sqrt(b.r2[c]);
     const double inv_r = 1.0 / r;
-    const double xi = b.rsum[c] - r, xi_prev = b.rsum[c] - std::sqrt(r2_prev);  // xi_prev <= 0 < xi
+    const double xi = b.rsum[c] - r, xi_prev = b.rsum[c] - std::sqrt(px * px + py * py);  // xi_prev <= 0 < xi
     const double theta = xi / (xi - xi_prev);
     const double nx = b.dx[c] * inv_r, ny = b.dy[c] * inv_r;
     const double q = b.ri[c] / b.rsum[c];
@@ -199,12 +207,13 @@ inline void scatter_batch(std::size_t m, const PairBatch& b, double* __restrict 
 // Every pair sees the same floating-point operations as in the plain loop (IEEE sqrt and division are exact
 // in SIMD too), and the sums are taken in the same order: the result does not depend on the batching.
 // onset_h > 0 (run.onset = "exact"): the step h just taken; the pairs whose contact opened within it get the
-// onset's corrected force (detail::correct_onsets) between compute and scatter. 0: no correction, and no
-// instruction of the loop changes.
-template <class Law>
+// onset's corrected force (detail::correct_onsets) between compute and scatter. 0: no correction, and the
+// loop is today's instruction for instruction (a separate instantiation).
+namespace detail {
+template <class Law, bool Onset>
 void accumulate_forces(const typename Law::Params& p, State& s, const NeighborList& list, std::size_t lo,
-                       std::size_t hi, std::vector<ForeignForce>* foreign, bool zeroed = false,
-                       double onset_h = 0.0) noexcept {
+                       std::size_t hi, std::vector<ForeignForce>* foreign, bool zeroed,
+                       double onset_h) noexcept {
   // hot loop: no allocation, no virtual calls
   if (!zeroed) {
     std::fill(s.fx.begin() + static_cast<std::ptrdiff_t>(lo), s.fx.begin() + static_cast<std::ptrdiff_t>(hi),
@@ -225,6 +234,8 @@ void accumulate_forces(const typename Law::Params& p, State& s, const NeighborLi
   const double* __restrict vy = s.pvy.data();
   const double* __restrict w = s.pomega.data();
   const double* __restrict rad = s.radius.data();
+  const double* __restrict hvx = s.vx.data();
+  const double* __restrict hvy = s.vy.data();
 #ifdef GB_FORCE_LOOP_AVX2
   const bool avx2 = detail::cpu_has_avx2();
 #else
@@ -253,21 +264,38 @@ void accumulate_forces(const typename Law::Params& p, State& s, const NeighborLi
       b.wj[m] = w[j];
       b.i[m] = static_cast<std::uint32_t>(i);
       b.j[m] = static_cast<std::uint32_t>(j);
+      if constexpr (Onset) {
+        b.hvx[m] = hvx[i] - hvx[j];
+        b.hvy[m] = hvy[i] - hvy[j];
+      }
       if (++m == detail::batch_size) {
         detail::compute_batch_best<Law>(p, m, b, avx2);
-        if (onset_h > 0.0) detail::correct_onsets<Law>(p, m, b, onset_h, s.vx.data(), s.vy.data());
+        if constexpr (Onset) detail::correct_onsets<Law>(p, m, b, onset_h);
         detail::scatter_batch(m, b, fx, fy, tq, lo, hi, foreign, sums);
         m = 0;
       }
     }
   }
   detail::compute_batch_best<Law>(p, m, b, avx2);
-  if (onset_h > 0.0) detail::correct_onsets<Law>(p, m, b, onset_h, s.vx.data(), s.vy.data());
+  if constexpr (Onset) detail::correct_onsets<Law>(p, m, b, onset_h);
   detail::scatter_batch(m, b, fx, fy, tq, lo, hi, foreign, sums);
   if (hi > lo) {
     fx[sums.i] += sums.fx;
     fy[sums.i] += sums.fy;
     tq[sums.i] += sums.tq;
+  }
+}
+}  // namespace detail
+
+// onset_h > 0 selects the instantiation with the onset's correction; 0 the plain one (today's code).
+template <class Law>
+void accumulate_forces(const typename Law::Params& p, State& s, const NeighborList& list, std::size_t lo,
+                       std::size_t hi, std::vector<ForeignForce>* foreign, bool zeroed = false,
+                       double onset_h = 0.0) noexcept {
+  if (onset_h > 0.0) {
+    detail::accumulate_forces<Law, true>(p, s, list, lo, hi, foreign, zeroed, onset_h);
+  } else {
+    detail::accumulate_forces<Law, false>(p, s, list, lo, hi, foreign, zeroed, 0.0);
   }
 }
 

@@ -35,27 +35,43 @@
 
 namespace gb::sim::contact {
 
-// The Hurwitz zeta function zeta(s, x) = sum_{k>=0} (k + x)^{-s} for s = -1/2 and s = -3/2 (analytic
-// continuation), 0 < x <= 1: the first `terms` summands, then the Euler-Maclaurin tail at y = x + terms,
-//   zeta(s, y) = y^{1-s}/(s-1) + y^{-s}/2 + sum_j B_2j/(2j)! s(s+1)...(s+2j-2) y^{-s-2j+1}
-// (DLMF 25.11.43) with j = 1..4: error below 1e-13 with 12 summands. s must be -1/2 or -3/2.
+// The Hurwitz zeta function zeta(s, x) = sum_{k>=0} (k + x)^{-s} at s = -1/2 and s = -3/2 (analytic
+// continuation), x > 0: the first `terms` summands, then the Euler-Maclaurin tail at y = x + terms (DLMF 25.11.43),
+//   zeta(s, y) = y^{1-s}/(s-1) + y^{-s}/2 + sum_{j=1..4} B_2j/(2j)! s(s+1)...(s+2j-2) y^{-s-2j+1},
+// B_2 = 1/6, B_4 = -1/30, B_6 = 1/42, B_8 = -1/30. Both values share the square roots of x + k (square roots and
+// products only, no pow: it runs once per new contact); absolute error about 1e-11 with 6 summands.
 // zeta(-1/2, 1) = zeta(-1/2) = -0.2078862250, zeta(-3/2, 1) = -0.0254852019 (DLMF 25.11.2, 25.6).
-inline double hurwitz_zeta_half(double s, double x) noexcept {
-  constexpr int terms = 12;
-  double sum = 0.0;
+struct ZetaHalves {
+  double m_half;        // zeta(-1/2, x)
+  double m_three_half;  // zeta(-3/2, x)
+};
+inline ZetaHalves hurwitz_zeta_halves(double x) noexcept {
+  constexpr int terms = 6;
+  double s1 = 0.0, s3 = 0.0;
   for (int k = 0; k < terms; ++k) {
-    const double z = x + k;
-    sum += s == -0.5 ? std::sqrt(z) : z * std::sqrt(z);  // z^{-s}
+    const double z = x + k, r = std::sqrt(z);
+    s1 += r;      // z^{1/2}
+    s3 += z * r;  // z^{3/2}
   }
-  const double y = x + terms;
+  const double y = x + terms, r = std::sqrt(y), iy = 1.0 / y;
   const double b2 = 1.0 / 6.0, b4 = -1.0 / 30.0, b6 = 1.0 / 42.0, b8 = -1.0 / 30.0;
-  sum += std::pow(y, 1.0 - s) / (s - 1.0) + 0.5 * std::pow(y, -s);
-  sum += b2 / 2.0 * s * std::pow(y, -s - 1.0);
-  sum += b4 / 24.0 * s * (s + 1.0) * (s + 2.0) * std::pow(y, -s - 3.0);
-  sum += b6 / 720.0 * s * (s + 1.0) * (s + 2.0) * (s + 3.0) * (s + 4.0) * std::pow(y, -s - 5.0);
-  sum += b8 / 40320.0 * s * (s + 1.0) * (s + 2.0) * (s + 3.0) * (s + 4.0) * (s + 5.0) * (s + 6.0) *
-         std::pow(y, -s - 7.0);
-  return sum;
+  // the tail's terms: y^{1-s}/(s-1) + y^{-s}/2 + sum_j c_j(s) y^{-s-2j+1}, with y^{-s} = r (s = -1/2) or y r
+  const auto tail = [&](double s, double y_ms) {
+    double t = y_ms * y / (s - 1.0) + 0.5 * y_ms;
+    double coeff = s, pw = y_ms * iy;  // s (s+1)...(s+2j-2) and y^{-s-2j+1}
+    t += b2 / 2.0 * coeff * pw;
+    coeff *= (s + 1.0) * (s + 2.0);
+    pw *= iy * iy;
+    t += b4 / 24.0 * coeff * pw;
+    coeff *= (s + 3.0) * (s + 4.0);
+    pw *= iy * iy;
+    t += b6 / 720.0 * coeff * pw;
+    coeff *= (s + 5.0) * (s + 6.0);
+    pw *= iy * iy;
+    t += b8 / 40320.0 * coeff * pw;
+    return t;
+  };
+  return {s1 + tail(-0.5, r), s3 + tail(-1.5, y * r)};
 }
 
 }  // namespace gb::sim::contact

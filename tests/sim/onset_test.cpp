@@ -23,22 +23,30 @@ namespace {
 using contact::HertzViscoelastic;
 using core::Onset;
 
+double zm(double x) {
+  return contact::hurwitz_zeta_halves(x).m_half;
+}
+double z3(double x) {
+  return contact::hurwitz_zeta_halves(x).m_three_half;
+}
+double zs(double s, double x) {
+  return s == -0.5 ? zm(x) : z3(x);
+}
+
 TEST(Onset, HurwitzZetaAgainstClosedForms) {
   // zeta(s, 1) = zeta(s) (DLMF 25.11.2): zeta(-1/2) = -0.207886224977..., zeta(-3/2) = -0.025485201889...
-  EXPECT_NEAR(contact::hurwitz_zeta_half(-0.5, 1.0), -0.2078862249773545, 1e-12);
-  EXPECT_NEAR(contact::hurwitz_zeta_half(-1.5, 1.0), -0.0254852018898330, 1e-12);
+  EXPECT_NEAR(zm(1.0), -0.2078862249773545, 1e-10);
+  EXPECT_NEAR(z3(1.0), -0.0254852018898330, 1e-10);
   // zeta(s, 1/2) = (2^s - 1) zeta(s) (DLMF 25.11.11)
-  EXPECT_NEAR(contact::hurwitz_zeta_half(-0.5, 0.5), (std::pow(2.0, -0.5) - 1.0) * -0.2078862249773545,
-              1e-12);
+  EXPECT_NEAR(zm(0.5), (std::pow(2.0, -0.5) - 1.0) * -0.2078862249773545, 1e-10);
   // zeta(s, x) = x^{-s} + zeta(s, x + 1) (DLMF 25.11.3): the tail's truncation is the same at x and x + 1 only
   // if it is negligible
   for (const double s : {-0.5, -1.5}) {
     const double x = 0.3;
-    EXPECT_NEAR(contact::hurwitz_zeta_half(s, x), std::pow(x, -s) + contact::hurwitz_zeta_half(s, x + 1.0),
-                1e-12);
+    EXPECT_NEAR(zs(s, x), std::pow(x, -s) + zs(s, x + 1.0), 1e-10);
   }
   // zeta(s, x) -> zeta(s, 1) as x -> 0 (the first summand x^{-s} vanishes): no jump where theta wraps
-  EXPECT_NEAR(contact::hurwitz_zeta_half(-0.5, 1e-9), contact::hurwitz_zeta_half(-0.5, 1.0), 1e-4);
+  EXPECT_NEAR(zm(1e-9), zm(1.0), 1e-4);
 }
 
 // The rectangle sum h sum_k f((k + theta) h) of f(tau) = tau^{1/2} e^{-tau}, whose integral is Gamma(3/2),
@@ -54,8 +62,7 @@ TEST(Onset, CorrectedRectangleRuleIntegratesASquareRootOnset) {
       const double t = (k + theta) * h;
       sum += h * std::sqrt(t) * std::exp(-t);
     }
-    const double corrected = sum - (std::pow(h, 1.5) * contact::hurwitz_zeta_half(-0.5, theta) -
-                                    std::pow(h, 2.5) * contact::hurwitz_zeta_half(-1.5, theta));
+    const double corrected = sum - (std::pow(h, 1.5) * zm(theta) - std::pow(h, 2.5) * z3(theta));
     worst_plain = std::max(worst_plain, std::abs(sum - exact));  // ~h^{3/2} zeta(-1/2, theta)
     EXPECT_LT(std::abs(corrected - exact), 1e-6) << theta;
   }

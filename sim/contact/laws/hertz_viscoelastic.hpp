@@ -104,8 +104,9 @@ struct HertzViscoelastic {
     const double u = g.delta_dot;
     const double a = c * p.k_damp() * u * std::sqrt(u);  // F = a tau^{1/2} + b tau^{3/2} + ...
     const double b = c * hertz_k * u * u * std::sqrt(u);
-    const double df = -(a * std::sqrt(h) * hurwitz_zeta_half(-0.5, theta) +
-                        b * h * std::sqrt(h) * hurwitz_zeta_half(-1.5, theta));
+    const ZetaHalves z = hurwitz_zeta_halves(theta);
+    const double sqrt_h = std::sqrt(h);
+    const double df = -(a * sqrt_h * z.m_half + b * h * sqrt_h * z.m_three_half);
     const double sqrt_xi = std::sqrt(2.0 * g.r_eff * g.delta);
     const double f_n = std::max(0.0, sqrt_xi * (hertz_k * g.delta + p.k_damp() * g.delta_dot) + df);
     const double f_t = std::min(p.beta() * std::abs(g.v_t), p.mu() * f_n);

@@ -238,6 +238,13 @@ void check_lammps_run(const core::Case& c) {
         "--engine lammps use run.integrator = \"verlet\"",
         where, core::to_string(c.run.integrator)));
   }
+  if (c.run.onset != core::Onset::none) {
+    throw InputError(
+        fmt::format("{}: run.onset = \"{}\": LAMMPS has no onset correction (sim/contact/onset.hpp); with "
+                    "--engine lammps "
+                    "use run.onset = \"none\"",
+                    where, core::to_string(c.run.onset)));
+  }
   if (c.model.law != "hertz_viscoelastic") {
     throw InputError(
         fmt::format("{}: model.law = \"{}\": the LAMMPS mapping exists for \"hertz_viscoelastic\" "

@@ -339,12 +339,13 @@ TEST_F(LammpsEngine, UnequalRadiiGetTheDampingOfTheirPairsReducedMass) {
 }
 
 TEST_F(LammpsEngine, AnAdaptiveStepAndOtherIntegratorsAreRefusedNamingTheKey) {
-  // LAMMPS has velocity Verlet only, and fix dt/reset is no contact-time rule: the export must refuse both
-  // rather than run another step or scheme.
+  // LAMMPS has velocity Verlet only, fix dt/reset is no contact-time rule, and it has no onset correction: the
+  // export must refuse each rather than run another step or scheme.
   const std::string rows = "0,9.0,10.0,1.6e-4,0.0,0.0,1.0\n1,11.5,10.0,-1.6e-4,0.0,0.0,1.0\n";
   for (const auto& [run, key] : std::vector<std::pair<std::string, std::string>>{
            {"t_end = 60.0\ndt = \"adaptive\"\n", "run.dt = \"adaptive\""},
-           {"t_end = 60.0\nintegrator = \"gear5\"\n", "run.integrator = \"gear5\""}}) {
+           {"t_end = 60.0\nintegrator = \"gear5\"\n", "run.integrator = \"gear5\""},
+           {"t_end = 60.0\nonset = \"exact\"\n", "run.onset = \"exact\""}}) {
     const auto file = two_disk_case(rows, run);
     const auto c = gb::core::load_case(file);
     try {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "core/error.hpp"
@@ -195,6 +196,27 @@ std::vector<std::string> engines_wanted(const core::Case& c) {
 
 std::filesystem::path engine_run_dir(const std::filesystem::path& run_dir, std::string_view engine) {
   return run_dir / "engines" / std::string(engine);
+}
+
+std::filesystem::path engine_result_dir(const std::filesystem::path& run_dir, std::string_view engine,
+                                        const std::string& label, std::string_view needed) {
+  const auto dir = engine_run_dir(run_dir, engine);
+  for (const auto name : {engine_skipped_file, engine_failed_file}) {
+    if (!std::filesystem::exists(dir / name)) continue;
+    std::ifstream in(dir / name);
+    std::string reason;
+    std::getline(in, reason);
+    if (name == engine_skipped_file) throw Skipped(reason);
+    throw InputError(
+        fmt::format("{}: the {} run failed: {} ({})", label, engine, reason, (dir / name).string()));
+  }
+  if (!std::filesystem::exists(dir / needed)) {
+    throw InputError(
+        fmt::format("{}: against = \"{}\": no {} run of this case in {} (`granbench pipeline` and "
+                    "`suite` make it)",
+                    label, engine, engine, dir.string()));
+  }
+  return dir;
 }
 
 namespace {

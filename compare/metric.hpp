@@ -144,6 +144,11 @@ std::vector<std::string> engines_wanted(const core::Case& c);
 std::filesystem::path engine_run_dir(const std::filesystem::path& run_dir, std::string_view engine);
 inline constexpr std::string_view engine_skipped_file = "skipped.txt";
 inline constexpr std::string_view engine_failed_file = "failed.txt";
+// The folder of the run by `engine` that a target of `label` reads, once it holds `needed` (trajectory.h5,
+// pairs.csv). Throws Skipped with the reason when the run was not made, InputError with the engine's error when
+// it failed, and InputError when the folder lacks `needed` (no pipeline made it).
+std::filesystem::path engine_result_dir(const std::filesystem::path& run_dir, std::string_view engine,
+                                        const std::string& label, std::string_view needed);
 
 // Every metric, by name.
 const std::vector<MetricInfo>& all_metrics();

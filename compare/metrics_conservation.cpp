@@ -495,6 +495,53 @@ MetricValue pair_head_on_eps_n(const RunData& run, const MetricArgs& args) {
   return v;
 }
 
+// RMS over the collisions of ln(E_f/E_i) of another engine's run of the same [pairs] case minus this run's
+// (RUN_DIR/engines/<against>/pairs.csv, matched row by row: the same speeds and impact parameters). Its
+// uncertainty is the delta-method standard error of an RMS, sd(d_k^2) / (2 RMS sqrt(n)), floored at the
+// integration error of a ratio at the default step (2 x 1e-3, eps_n_integration_error on eps_n^2).
+MetricValue pair_rms_log_energy_ratio(const RunData& run, const MetricArgs& args) {
+  const auto& mine = need_pairs(run, args);
+  const std::string label = args.target().label();
+  const std::string against = args.text("against");
+  const auto dir = engine_result_dir(run.dir, against, label, "pairs.csv");
+  const auto other = read_pairs(dir / "pairs.csv");
+  if (other.size() != mine.size()) {
+    throw InputError(fmt::format("{}: {} has {} collisions, this run {}: not the same case", label,
+                                 (dir / "pairs.csv").string(), other.size(), mine.size()));
+  }
+  std::vector<double> d2;
+  double worst = 0.0;
+  for (std::size_t k = 0; k < mine.size(); ++k) {
+    if (std::abs(other[k].speed - mine[k].speed) > 1e-9 * mine[k].speed ||
+        std::abs(other[k].impact - mine[k].impact) > 1e-9) {
+      throw InputError(fmt::format("{}: collision {} of {} has speed {} and impact {}, this run's {} and {}",
+                                   label, k + 1, (dir / "pairs.csv").string(), other[k].speed,
+                                   other[k].impact, mine[k].speed, mine[k].impact));
+    }
+    const double d = std::log(other[k].energy_ratio / mine[k].energy_ratio);
+    d2.push_back(d * d);
+    worst = std::max(worst, std::abs(d));
+  }
+  const double n = static_cast<double>(d2.size());
+  double mean = 0.0;
+  for (const double x : d2)
+    mean += x / n;
+  double var = 0.0;
+  for (const double x : d2)
+    var += (x - mean) * (x - mean) / std::max(1.0, n - 1.0);
+  const double rms = std::sqrt(mean);
+  const double se = rms > 0.0 ? std::sqrt(var) / (2.0 * rms * std::sqrt(n)) : 0.0;
+  const double floor = 2.0 * eps_n_integration_error;
+  MetricValue v;
+  v.value = rms;
+  v.uncertainty = std::max(se, floor);
+  v.uncertainty_method =
+      se >= floor ? fmt::format("delta-method standard error of an RMS over n = {} collisions", d2.size())
+                  : "floor: the integration error of E_f/E_i at the default step, 2e-3 (docs/model.md)";
+  v.details = {{"collisions", n}, {"max_abs_log_ratio", worst}};
+  return v;
+}
+
 }  // namespace
 
 std::vector<MetricInfo> conservation_metrics() {
@@ -564,6 +611,20 @@ std::vector<MetricInfo> conservation_metrics() {
                false,
                {},
                pair_head_on_eps_n});
+  m.push_back({"pair_rms_log_energy_ratio",
+               "RMS over the collisions of ln(E_f/E_i) of the same [pairs] case run by another engine minus "
+               "this run's",
+               {TargetSource::simulation},
+               false,
+               true,
+               false,
+               {{"against",
+                 KeyKind::text,
+                 "the engine of the other run; lammps: the same case run by LAMMPS (RUN_DIR/engines/lammps)",
+                 {"lammps"},
+                 true,
+                 std::nullopt}},
+               pair_rms_log_energy_ratio});
   return m;
 }
 

@@ -1097,23 +1097,7 @@ MetricValue rms_log_energy(const RunData& run, const MetricArgs& args) {
   std::vector<double> ct, cy;  // the comparison curve: time since the impact (target units), E_T/E0
   if (against == "lammps") {
     // The same case run by LAMMPS, which the pipeline put into RUN_DIR/engines/lammps (or the reason why not).
-    const auto dir = engine_run_dir(run.dir, against);
-    for (const auto name : {engine_skipped_file, engine_failed_file}) {
-      if (!std::filesystem::exists(dir / name)) continue;
-      std::ifstream in(dir / name);
-      std::string reason;
-      std::getline(in, reason);
-      if (name == engine_skipped_file) throw Skipped(reason);
-      throw InputError(
-          fmt::format("{}: the LAMMPS run failed: {} ({})", label, reason, (dir / name).string()));
-    }
-    if (!std::filesystem::exists(dir / "trajectory.h5")) {
-      throw InputError(
-          fmt::format("{}: against = \"lammps\": no LAMMPS run of this case in {} (`granbench "
-                      "pipeline` and `suite` make it)",
-                      label, dir.string()));
-    }
-    const RunData other_run = load_run(dir);
+    const RunData other_run = load_run(engine_result_dir(run.dir, against, label, "trajectory.h5"));
     const EnergyCurve other = energy_curve(other_run, args.target());
     ct = other.t;
     cy = other.E_T;

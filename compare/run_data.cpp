@@ -121,6 +121,8 @@ std::vector<std::string_view> split(std::string_view line) {
   return cells;
 }
 
+}  // namespace
+
 std::vector<PairRecord> read_pairs(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw IoError(fmt::format("{}: cannot open", file.string()));
@@ -184,8 +186,6 @@ std::vector<PairRecord> read_pairs(const fs::path& file) {
     throw InputError(fmt::format("{}:{}: no collisions after the header", file.string(), line_no));
   return out;
 }
-
-}  // namespace
 
 PivData read_piv(const std::filesystem::path& file, double single_pair_interval_s) {
   core::h5::quiet_errors();

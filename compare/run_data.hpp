@@ -89,6 +89,9 @@ struct RunData {
   const RunData* find_side(const std::string& name) const;
 };
 
+// A [pairs] case's pairs.csv (sim/pairs.hpp's columns); IoError / InputError name the file and line.
+std::vector<PairRecord> read_pairs(const std::filesystem::path& file);
+
 // Reads a run folder. An experiment case's folder holds its sides' folders (docs/formats.md). The case is
 // `case_file` when given (its variant `variant`), else DIR/case.toml, else the case echoed in
 // DIR/trajectory.h5. Throws InputError naming the folder and what is missing (no trajectory.h5 nor pairs.csv:

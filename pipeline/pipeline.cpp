@@ -134,6 +134,21 @@ EnginesResult run_other_engines(const core::Case& c, const std::filesystem::path
     }
     const auto t = clock::now();
     try {
+      if (c.is_pairs()) {
+        // Each collision of the list in one LAMMPS process, into DIR/pairs.csv (engine/lammps_pairs.cpp).
+        const auto r = engine::run_lammps_pairs(c, dir, stop);
+        if (r.interrupted) {
+          if (log) log(fmt::format("{}: interrupted", name));
+          out.interrupted = true;
+          return out;
+        }
+        if (log) {
+          log(fmt::format("{}: {} collisions, {:.2f} s (LAMMPS {}) -> {}", name, r.imported.collisions,
+                          r.seconds, r.imported.lammps_version, dir.string()));
+        }
+        out.seconds[name] = seconds_since(t);
+        continue;
+      }
       const auto r = engine::run_lammps(c, dir, 1, stop);
       if (r.interrupted) {
         if (log) log(fmt::format("{}: interrupted", name));

@@ -6,11 +6,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <string>
 
 #include "compare/metric.hpp"
 #include "core/error.hpp"
+#include "tests/common/temp_dir.hpp"
 
 namespace gb::compare {
 namespace {
@@ -337,6 +340,67 @@ TEST(ConservationMetricPiv, WorstPairInTheWindowAndTheScatter) {
   EXPECT_NEAR(s.value, 1.08, 1e-12);
 }
 
+// The other engine's pairs.csv of pairs_run()'s collisions with each E_f/E_i multiplied by exp(d_k).
+std::filesystem::path write_other_engine(const RunData& run, const std::vector<double>& d) {
+  const auto dir = run.dir / "engines" / "lammps";
+  std::filesystem::create_directories(dir);
+  std::ofstream out(dir / "pairs.csv");
+  out << "# the other "
+         "engine\nkind,speed,impact,energy_ratio,eps_n,eps_t,px_before,py_before,px_after,py_after,"
+         "L_before,L_after\n";
+  out.precision(17);
+  for (std::size_t k = 0; k < run.pairs.size(); ++k) {
+    const auto& p = run.pairs[k];
+    out << (p.head_on ? "head_on" : "random") << ',' << p.speed << ',' << p.impact << ','
+        << p.energy_ratio * std::exp(d[k]) << ',' << p.eps_n << ",0,0,0,0,0,0,0\n";
+  }
+  return dir;
+}
+
+MetricValue engine_ratio(const RunData& run) {
+  Target t("pair_rms_log_energy_ratio");
+  return metric(t.spec.metric).evaluate(run, MetricArgs(t.spec, {}, {}, {{"against", "lammps"}}));
+}
+
+TEST(ConservationMetricPairs, EnginesEnergyRatiosDifferByTheirRmsLog) {
+  RunData run = pairs_run();
+  run.dir = gb::test::scratch_dir("gb_pairs_engine", "rms");
+  const std::vector<double> d = {0.01, -0.02, 0.0, 0.03, 0.0, 0.01, -0.01};
+  write_other_engine(run, d);
+  double sum = 0.0;
+  for (const double x : d)
+    sum += x * x;
+  const auto v = engine_ratio(run);
+  EXPECT_NEAR(v.value, std::sqrt(sum / 7.0), 1e-12);
+  EXPECT_NEAR(v.details.at("max_abs_log_ratio"), 0.03, 1e-12);
+  EXPECT_EQ(v.details.at("collisions"), 7.0);
+  // The same ratios: 0, and the uncertainty is the integration error's floor.
+  write_other_engine(run, std::vector<double>(7, 0.0));
+  const auto same = engine_ratio(run);
+  EXPECT_NEAR(same.value, 0.0, 1e-15);
+  EXPECT_EQ(same.uncertainty, 2e-3);
+  // Another case's collisions are refused, naming the collision.
+  run.pairs[2].speed *= 1.5;
+  EXPECT_THAT([&] { engine_ratio(run); }, ThrowsMessage<InputError>(HasSubstr("collision 3 of ")));
+  run.pairs.pop_back();
+  EXPECT_THAT([&] { engine_ratio(run); },
+              ThrowsMessage<InputError>(HasSubstr("has 7 collisions, this run 6")));
+}
+
+TEST(ConservationMetricPairs, AnEngineRunThatWasNotMadeIsSkippedAndAFailedOneAnError) {
+  RunData run = pairs_run();
+  run.dir = gb::test::scratch_dir("gb_pairs_engine", "skip");
+  const auto dir = run.dir / "engines" / "lammps";
+  EXPECT_THAT([&] { engine_ratio(run); }, ThrowsMessage<InputError>(HasSubstr("no lammps run of this case")));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "skipped.txt") << "lmp not found: apt-get install lammps\n";
+  EXPECT_THAT([&] { engine_ratio(run); }, ThrowsMessage<Skipped>(HasSubstr("lmp not found")));
+  std::filesystem::remove(dir / "skipped.txt");
+  std::ofstream(dir / "failed.txt") << "LAMMPS stopped\n";
+  EXPECT_THAT([&] { engine_ratio(run); },
+              ThrowsMessage<InputError>(HasSubstr("the lammps run failed: LAMMPS stopped")));
+}
+
 TEST(ConservationMetricPiv, NeedsThePiv) {
   RunData run = piv_run([](int) { return 1.0; });
   run.piv.reset();
@@ -352,7 +416,7 @@ TEST(ConservationMetricRegistry, SourcesAndWhatEachReads) {
   EXPECT_TRUE(metric("piv_energy_ratio").reads_scene);
   EXPECT_FALSE(metric("piv_energy_ratio").reads_pairs);
   EXPECT_EQ(metric("piv_energy_ratio").sources, std::vector<TargetSource>{TargetSource::piv});
-  for (const char* name : {"pair_energy_ratio", "pair_head_on_eps_n"}) {
+  for (const char* name : {"pair_energy_ratio", "pair_head_on_eps_n", "pair_rms_log_energy_ratio"}) {
     EXPECT_FALSE(metric(name).reads_scene) << name;
     EXPECT_TRUE(metric(name).reads_pairs) << name;
     EXPECT_EQ(metric(name).sources, std::vector<TargetSource>{TargetSource::simulation});

@@ -201,6 +201,7 @@ std::filesystem::path engine_run_dir(const std::filesystem::path& run_dir, std::
 std::filesystem::path engine_result_dir(const std::filesystem::path& run_dir, std::string_view engine,
                                         const std::string& label, std::string_view needed) {
   const auto dir = engine_run_dir(run_dir, engine);
+  const std::string name_of_engine = engine == "lammps" ? "LAMMPS" : std::string(engine);
   for (const auto name : {engine_skipped_file, engine_failed_file}) {
     if (!std::filesystem::exists(dir / name)) continue;
     std::ifstream in(dir / name);
@@ -208,13 +209,13 @@ std::filesystem::path engine_result_dir(const std::filesystem::path& run_dir, st
     std::getline(in, reason);
     if (name == engine_skipped_file) throw Skipped(reason);
     throw InputError(
-        fmt::format("{}: the {} run failed: {} ({})", label, engine, reason, (dir / name).string()));
+        fmt::format("{}: the {} run failed: {} ({})", label, name_of_engine, reason, (dir / name).string()));
   }
   if (!std::filesystem::exists(dir / needed)) {
     throw InputError(
         fmt::format("{}: against = \"{}\": no {} run of this case in {} (`granbench pipeline` and "
                     "`suite` make it)",
-                    label, engine, engine, dir.string()));
+                    label, engine, name_of_engine, dir.string()));
   }
   return dir;
 }

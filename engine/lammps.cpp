@@ -997,22 +997,30 @@ LammpsRun run_lammps(const core::Case& c, const std::filesystem::path& out_dir, 
   for (const auto name : {lammps_frames_name, lammps_observables_name, lammps_log_name, lammps_contacts_name})
     std::filesystem::remove(dir / name);
   r.exported = export_lammps(c, dir);
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto screen = dir / lammps_screen_name;
-  const int status = run_program(argv, dir, screen, stop);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (status == 130 && stop != nullptr && stop->load()) {
+  const auto seconds = run_exported(argv, dir, stop);
+  if (!seconds) {
     r.interrupted = true;  // nothing imported: a cut-short run is no engine's result
     return r;
   }
+  r.seconds = *seconds;
+  r.imported = import_lammps(dir, out_dir);
+  return r;
+}
+
+std::optional<double> run_exported(const std::vector<std::string>& argv, const std::filesystem::path& dir,
+                                   const std::atomic<bool>* stop) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto screen = dir / lammps_screen_name;
+  const int status = run_program(argv, dir, screen, stop);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (status == 130 && stop != nullptr && stop->load()) return std::nullopt;
   if (status != 0) {
     const std::string errors = lammps_error_lines(screen);
     throw std::runtime_error(fmt::format("{} exited with status {}{}{} (see {} and {})", argv[0], status,
                                          errors.empty() ? "" : ": ", errors, screen.string(),
                                          (dir / lammps_log_name).string()));
   }
-  r.imported = import_lammps(dir, out_dir);
-  return r;
+  return seconds;
 }
 
 }  // namespace gb::engine

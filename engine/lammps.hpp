@@ -164,6 +164,12 @@ int run_program(const std::vector<std::string>& argv, const std::filesystem::pat
 // LAMMPS's `ERROR` lines in `log`, joined by " | " ("" when none).
 std::string lammps_error_lines(const std::filesystem::path& log);
 
+// Runs the exported input in `dir` (argv from lammps_argv; screen output to dir/screen.txt): the wall time, s,
+// or nullopt when `stop` interrupted it (nothing is to be imported). Throws std::runtime_error with LAMMPS's
+// ERROR lines when it exits with another status.
+std::optional<double> run_exported(const std::vector<std::string>& argv, const std::filesystem::path& dir,
+                                   const std::atomic<bool>* stop);
+
 struct LammpsRun {
   LammpsExport exported;
   LammpsImport imported;

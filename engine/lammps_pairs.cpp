@@ -3,7 +3,6 @@
 // up as sim::collide sets it, run until the disks separate, its outcome converted into the native pairs.csv.
 #include <fmt/core.h>
 
-#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -296,20 +295,12 @@ LammpsPairsRun run_lammps_pairs(const core::Case& c, const std::filesystem::path
   for (const auto name : {lammps_pairs_dump_name, lammps_log_name})
     std::filesystem::remove(dir / name);
   r.exported = export_lammps_pairs(c, dir);
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto screen = dir / lammps_screen_name;
-  const int status = run_program(argv, dir, screen, stop);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (status == 130 && stop != nullptr && stop->load()) {
+  const auto seconds = run_exported(argv, dir, stop);
+  if (!seconds) {
     r.interrupted = true;
     return r;
   }
-  if (status != 0) {
-    const std::string errors = lammps_error_lines(screen);
-    throw std::runtime_error(fmt::format("{} exited with status {}{}{} (see {} and {})", argv[0], status,
-                                         errors.empty() ? "" : ": ", errors, screen.string(),
-                                         (dir / lammps_log_name).string()));
-  }
+  r.seconds = *seconds;
   r.imported = import_lammps_pairs(dir, out_dir);
   return r;
 }

@@ -391,14 +391,14 @@ TEST(ConservationMetricPairs, AnEngineRunThatWasNotMadeIsSkippedAndAFailedOneAnE
   RunData run = pairs_run();
   run.dir = gb::test::scratch_dir("gb_pairs_engine", "skip");
   const auto dir = run.dir / "engines" / "lammps";
-  EXPECT_THAT([&] { engine_ratio(run); }, ThrowsMessage<InputError>(HasSubstr("no lammps run of this case")));
+  EXPECT_THAT([&] { engine_ratio(run); }, ThrowsMessage<InputError>(HasSubstr("no LAMMPS run of this case")));
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "skipped.txt") << "lmp not found: apt-get install lammps\n";
   EXPECT_THAT([&] { engine_ratio(run); }, ThrowsMessage<Skipped>(HasSubstr("lmp not found")));
   std::filesystem::remove(dir / "skipped.txt");
   std::ofstream(dir / "failed.txt") << "LAMMPS stopped\n";
   EXPECT_THAT([&] { engine_ratio(run); },
-              ThrowsMessage<InputError>(HasSubstr("the lammps run failed: LAMMPS stopped")));
+              ThrowsMessage<InputError>(HasSubstr("the LAMMPS run failed: LAMMPS stopped")));
 }
 
 TEST(ConservationMetricPiv, NeedsThePiv) {

@@ -45,6 +45,7 @@ std::vector<PairCollision> collide_pairs(const core::Case& c) {
     s.steps_per_contact = c.run.steps_per_contact;
     s.friction_fraction = c.run.friction_dt_fraction;
     s.integrator = c.run.integrator;
+    s.onset = c.run.onset;
     return collide(s);
   };
   std::vector<PairCollision> out;

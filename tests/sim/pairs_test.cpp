@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "sim/collide.hpp"
+#include "sim/contact/laws/linear_dashpot.hpp"
 #include "sim/pairs.hpp"
 
 namespace gb::sim {
@@ -180,6 +181,27 @@ TEST(Pairs, HeadOnRowsAreSimCollideAtTheirSpeedAndLoseEpsNSquared) {
     EXPECT_NEAR(r.v[energy_ratio], r.v[eps_n] * r.v[eps_n], 1e-12);
   }
   std::filesystem::remove_all(dir);
+}
+
+TEST(Pairs, TheOnsetKeyReachesEveryCollision) {
+  // run.onset = "exact" (sim/contact/onset.hpp) in a [pairs] case: each head-on row is sim::collide with the
+  // same onset, and its eps_n lies closer to the finely integrated restitution (LinearDashpot::paper_eps_n)
+  // than without the correction.
+  auto c = pairs_case(1, 5);
+  auto exact = c;
+  exact.run.onset = core::Onset::exact;
+  const auto plain = collide_pairs(c);
+  const auto corrected = collide_pairs(exact);
+  ASSERT_EQ(corrected.size(), 4u);
+  for (std::size_t k = 1; k < 4; ++k) {
+    CollisionSetup s;
+    s.v = corrected[k].draw.speed;
+    s.law = contact::make_law(c.model);
+    s.onset = core::Onset::exact;
+    EXPECT_EQ(corrected[k].result.eps_n, collide(s).eps_n);
+    const double reference = contact::LinearDashpot::paper_eps_n(10.0, s.v);  // pairs_case's A
+    EXPECT_LT(std::abs(corrected[k].result.eps_n - reference), std::abs(plain[k].result.eps_n - reference));
+  }
 }
 
 TEST(Pairs, ASceneCaseIsRejected) {

@@ -94,11 +94,11 @@ bench: build
 bench-experiments: build
 	$(GRANBENCH) suite cases/experiments --variant full --out run/bench/experiments
 
-# The three jamming-front cases as written (2 x 5000 disks at the paper's c/v0 = 6250; one per core, one thread
-# each) and their group (Sigma against v0 t / a): regime I's benchmark (docs/model.md). Not timed as a target:
-# each case took 20-33 min of wall time on the shared 2-core machine (418 s for the circle alone to 3e5 tau).
+# The three jamming-front cases as written (2 x 5000 disks at the paper's c/v0 = 6250; all three at once, one
+# thread each) and their group (Sigma against v0 t / a): regime I's benchmark (docs/model.md). On this 2-core
+# machine, quiet: 29 min 38 s of wall time, 46 core-minutes (the long ellipse alone about 24 of them).
 bench-front: build
-	$(GRANBENCH) suite cases/jamming_circle cases/jamming_ellipse_short cases/jamming_ellipse_long --variant full \
+	$(GRANBENCH) suite cases/jamming_circle cases/jamming_ellipse_short cases/jamming_ellipse_long --variant full --jobs 3 \
 	  --out run/bench/front
 	$(GRANBENCH) score run/bench/front --group cases/jamming_collapse/group.toml
 

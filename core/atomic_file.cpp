@@ -8,6 +8,7 @@
 #include <charconv>
 
 #include <fstream>
+#include <sstream>
 #include <system_error>
 
 #include "core/error.hpp"
@@ -75,6 +76,14 @@ void write_text_atomically(const std::filesystem::path& target, const std::strin
     if (!out) throw IoError(fmt::format("{}: write failed", file.temp_path().string()));
   }
   file.commit();
+}
+
+std::string read_text_file(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw IoError(fmt::format("{}: cannot read the file", file.string()));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 }  // namespace gb::core

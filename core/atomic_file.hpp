@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 namespace gb::core {
 
@@ -31,5 +32,8 @@ std::size_t remove_stale_temporaries(const std::filesystem::path& dir);
 
 // Writes text to `target` through an AtomicFile.
 void write_text_atomically(const std::filesystem::path& target, const std::string& text);
+
+// The whole file as bytes; IoError "<file>: cannot read the file" when it cannot be opened.
+std::string read_text_file(const std::filesystem::path& file);
 
 }  // namespace gb::core

@@ -46,14 +46,6 @@ constexpr std::size_t lammps_obs_count = 10;
 // With a [field], one more column: E_P (sim/field.hpp's sum_i m_i U(x_i, y_i)).
 constexpr std::string_view lammps_field_column = " E_P";
 
-std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw IoError(fmt::format("{}: cannot read the file", p.string()));
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::int64_t steps_of(double interval, double dt) {  // as sim/run.cpp
   return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(std::min(interval / dt, 1e15)))
                         : std::int64_t{0};
@@ -688,7 +680,7 @@ LammpsImport import_lammps(const std::filesystem::path& dir, const std::filesyst
   }
   nlohmann::json meta;
   try {
-    meta = nlohmann::json::parse(read_text(meta_path));
+    meta = nlohmann::json::parse(core::read_text_file(meta_path));
   } catch (const nlohmann::json::exception& e) {
     throw IoError(fmt::format("{}: {} (expected the file `granbench run --engine lammps --export` writes)",
                               meta_path.string(), e.what()));
@@ -746,7 +738,7 @@ LammpsImport import_lammps(const std::filesystem::path& dir, const std::filesyst
   const std::map<std::int64_t, std::pair<double, double>> touching =
       unequal ? read_touching(dir / lammps_contacts_name, header.radius)
               : std::map<std::int64_t, std::pair<double, double>>{};
-  header.case_toml = read_text(dir / "case.toml");
+  header.case_toml = core::read_text_file(dir / "case.toml");
   header.code_version = gb::version;
   header.dt = dt;
   header.engine = "lammps";

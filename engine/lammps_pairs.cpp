@@ -8,7 +8,6 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 
 #include "core/atomic_file.hpp"
@@ -101,14 +100,6 @@ PairMeasure measure(const PairState& s) {
   }
   m.overlap = 2.0 - r;
   return m;
-}
-
-std::string read_all(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw IoError(fmt::format("{}: cannot read the file", p.string()));
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 }  // namespace
@@ -220,7 +211,7 @@ LammpsPairsImport import_lammps_pairs(const std::filesystem::path& dir,
   const auto meta_path = dir / lammps_meta_name;
   nlohmann::json meta;
   try {
-    meta = nlohmann::json::parse(read_all(meta_path));
+    meta = nlohmann::json::parse(core::read_text_file(meta_path));
   } catch (const nlohmann::json::exception& e) {
     throw IoError(fmt::format("{}: {}", meta_path.string(), e.what()));
   }

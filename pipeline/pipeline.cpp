@@ -134,31 +134,27 @@ EnginesResult run_other_engines(const core::Case& c, const std::filesystem::path
     }
     const auto t = clock::now();
     try {
+      // A [pairs] case: each collision of the list in one LAMMPS process, into DIR/pairs.csv
+      // (engine/lammps_pairs.cpp); a scene: the case's run into DIR/trajectory.h5. Either way the line says what ran.
+      std::string done;
+      bool interrupted = false;
       if (c.is_pairs()) {
-        // Each collision of the list in one LAMMPS process, into DIR/pairs.csv (engine/lammps_pairs.cpp).
         const auto r = engine::run_lammps_pairs(c, dir, stop);
-        if (r.interrupted) {
-          if (log) log(fmt::format("{}: interrupted", name));
-          out.interrupted = true;
-          return out;
-        }
-        if (log) {
-          log(fmt::format("{}: {} collisions, {:.2f} s (LAMMPS {}) -> {}", name, r.imported.collisions,
-                          r.seconds, r.imported.lammps_version, dir.string()));
-        }
-        out.seconds[name] = seconds_since(t);
-        continue;
+        interrupted = r.interrupted;
+        done = fmt::format("{} collisions, {:.2f} s (LAMMPS {})", r.imported.collisions, r.seconds,
+                           r.imported.lammps_version);
+      } else {
+        const auto r = engine::run_lammps(c, dir, 1, stop);
+        interrupted = r.interrupted;
+        done = fmt::format("{} disks, {} steps, {:.2f} s (LAMMPS {})", r.exported.n, r.exported.steps,
+                           r.seconds, r.imported.lammps_version);
       }
-      const auto r = engine::run_lammps(c, dir, 1, stop);
-      if (r.interrupted) {
+      if (interrupted) {
         if (log) log(fmt::format("{}: interrupted", name));
         out.interrupted = true;
         return out;
       }
-      if (log) {
-        log(fmt::format("{}: {} disks, {} steps, {:.2f} s (LAMMPS {}) -> {}", name, r.exported.n,
-                        r.exported.steps, r.seconds, r.imported.lammps_version, dir.string()));
-      }
+      if (log) log(fmt::format("{}: {} -> {}", name, done, dir.string()));
     } catch (const std::exception& e) {
       // The engine's failure (a case it cannot map, LAMMPS stopping) is the target's error, not the case's:
       // the native run and its other targets stand.

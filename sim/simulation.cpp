@@ -60,11 +60,7 @@ Simulation::Simulation(State state, Box box, contact::AnyLawParams law, double d
 void Simulation::choose_skin_now() {
   if (!auto_skin_) return;
   // The fastest speed a disk is expected to reach: auto_time_step's bound (a field's largest drop included).
-  double v2 = 0.0;
-  for (std::size_t i = 0; i < state_.size(); ++i)
-    v2 = std::max(v2, state_.vx[i] * state_.vx[i] + state_.vy[i] * state_.vy[i]);
-  if (field_.on) v2 += 2.0 * field_.largest_drop();
-  skin_choice_ = choose_skin(state_, dt_, std::sqrt(v2), core::default_skin);
+  skin_choice_ = choose_skin(state_, dt_, largest_speed(state_, field_), core::default_skin);
   list_.set_skin(skin_choice_.skin);
   rebuild();
 }
@@ -322,15 +318,21 @@ void Simulation::advance(std::int64_t steps) {
   if (failure) std::rethrow_exception(failure);
 }
 
+double largest_speed(const State& s, const Field& field) {
+  double v_max = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    v_max = std::max(v_max, std::hypot(s.vx[i], s.vy[i]));
+  return field.on ? std::sqrt(v_max * v_max + 2.0 * field.largest_drop()) : v_max;
+}
+
 double auto_time_step(const contact::AnyLawParams& law, const State& s, double steps_per_contact,
                       double friction_fraction, const Field& field) {
-  double v_max = 0.0, m_min = std::numeric_limits<double>::infinity(), r_min = m_min;
+  const double v_max = largest_speed(s, field);
+  double m_min = std::numeric_limits<double>::infinity(), r_min = m_min;
   for (std::size_t i = 0; i < s.size(); ++i) {
-    v_max = std::max(v_max, std::hypot(s.vx[i], s.vy[i]));
     m_min = std::min(m_min, s.mass[i]);
     r_min = std::min(r_min, s.radius[i]);
   }
-  if (field.on) v_max = std::sqrt(v_max * v_max + 2.0 * field.largest_drop());
   if (!(v_max > 0.0)) {
     throw InputError(
         "run.dt = \"auto\": every disk is at rest (and no field accelerates them), so no impact speed sets "

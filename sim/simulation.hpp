@@ -167,4 +167,7 @@ class Simulation {
 double auto_time_step(const contact::AnyLawParams& law, const State& s, double steps_per_contact,
                       double friction_fraction, const Field& field = Field{});
 
+// The fastest speed a disk can reach, v_max above: the fastest disk's, raised by the field's largest drop.
+double largest_speed(const State& s, const Field& field);
+
 }  // namespace gb::sim

@@ -23,9 +23,8 @@ namespace gb::engine {
 
 namespace {
 
-// One collision as sim::collide sets it up (sim/collide.cpp): two unit disks (mass 1, I = 1/2), disk 0 at
-// (-d/2, -b/2) moving at +v/2 along x, disk 1 at (d/2, b/2) at -v/2, d such that the surfaces are
-// 3 v dt apart, dt the native one (run.dt, or auto for this pair).
+// One collision as sim::collide starts it (sim::collision_start: two unit disks, mass 1, I = 1/2, the surfaces
+// 3 v dt apart, dt the native one: run.dt, or auto for this pair).
 struct PairSetup {
   bool head_on = false;
   sim::PairDraw draw;
@@ -41,30 +40,14 @@ std::vector<PairSetup> pair_setups(const core::Case& c) {
     PairSetup p;
     p.head_on = head_on;
     p.draw = d;
-    const double v = d.speed, b = 2.0 * d.impact;
-    if (!(v > 0.0) || !(b >= 0.0 && b < 2.0)) {
-      throw InputError(
-          fmt::format("{}: pairs: a collision at speed {} sigma/tau and b = {} sigma: expected a "
-                      "speed > 0 and b in [0, 2) sigma",
-                      c.file.string(), v, b));
+    const sim::CollisionStart start = sim::collision_start(sim::pair_setup(c, law, d.speed, d.impact));
+    p.dt = start.dt;
+    p.max_steps = start.max_steps;
+    for (std::size_t i = 0; i < 2; ++i) {
+      p.x[i] = start.state.x[i];
+      p.y[i] = start.state.y[i];
+      p.vx[i] = start.state.vx[i];
     }
-    core::InitialConditions ic;
-    ic.push_back(0, 0.0, 0.0, 0.5 * v, 0.0, 0.0, 1.0);
-    ic.push_back(1, 0.0, 0.0, -0.5 * v, 0.0, 0.0, 1.0);
-    const sim::State s = sim::State::from_initial(ic);
-    p.dt = c.run.dt ? *c.run.dt
-                    : sim::auto_time_step(law, s, c.run.steps_per_contact, c.run.friction_dt_fraction);
-    const double start_gap = 3.0 * v * p.dt;
-    const double dist = std::sqrt((2.0 + start_gap) * (2.0 + start_gap) - b * b);
-    p.x[0] = -0.5 * dist;
-    p.x[1] = 0.5 * dist;
-    p.y[0] = -0.5 * b;
-    p.y[1] = 0.5 * b;
-    p.vx[0] = 0.5 * v;
-    p.vx[1] = -0.5 * v;
-    const double t_hint = sim::contact::visit_law(
-        law, [&]<class Law>(const typename Law::Params& lp) { return Law::contact_time(lp, 0.5, 0.5, v); });
-    p.max_steps = static_cast<std::int64_t>(1000.0 * (t_hint + start_gap / v) / p.dt) + 100000;
     out.push_back(p);
   };
   for (const auto& d : sim::draw_pairs(c.pairs))

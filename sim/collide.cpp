@@ -34,7 +34,7 @@ double energy(const State& s) {
 }
 }  // namespace
 
-CollisionResult collide(const CollisionSetup& setup) {
+CollisionStart collision_start(const CollisionSetup& setup) {
   if (!(setup.v > 0.0) || !std::isfinite(setup.v)) {
     throw InputError(fmt::format("collide: v = {}: the relative speed must be > 0", setup.v));
   }
@@ -55,7 +55,15 @@ CollisionResult collide(const CollisionSetup& setup) {
   const double d = std::sqrt((2.0 + start_gap) * (2.0 + start_gap) - setup.b * setup.b);
   s.x = {-0.5 * d, 0.5 * d};
   s.y = {-0.5 * setup.b, 0.5 * setup.b};
+  const double t_hint = contact::visit_law(setup.law, [&]<class Law>(const typename Law::Params& p) {
+    return Law::contact_time(p, 0.5, 0.5, setup.v);
+  });
+  const auto max_steps = static_cast<std::int64_t>(1000.0 * (t_hint + start_gap / setup.v) / dt) + 100000;
+  return {std::move(s), dt, max_steps};
+}
 
+CollisionResult collide(const CollisionSetup& setup) {
+  auto [s, dt, max_steps] = collision_start(setup);
   Simulation sim(std::move(s), Box{0.0, 0.0, false}, setup.law, dt);
   sim.set_integrator(setup.integrator);
   sim.set_onset(setup.onset);
@@ -65,10 +73,6 @@ CollisionResult collide(const CollisionSetup& setup) {
 
   CollisionResult out;
   out.dt = dt;
-  const double t_hint = contact::visit_law(setup.law, [&]<class Law>(const typename Law::Params& p) {
-    return Law::contact_time(p, 0.5, 0.5, setup.v);
-  });
-  const auto max_steps = static_cast<std::int64_t>(1000.0 * (t_hint + start_gap / setup.v) / dt) + 100000;
   double prev = overlap(sim.state());
   double t_start = std::numeric_limits<double>::quiet_NaN();
   bool touched = false;

@@ -19,6 +19,7 @@
 #include <optional>
 
 #include "sim/contact/law_list.hpp"
+#include "sim/state.hpp"
 
 namespace gb::sim {
 
@@ -53,5 +54,16 @@ struct CollisionResult {
 };
 
 CollisionResult collide(const CollisionSetup& setup);
+
+// The two unit disks as collide() starts them: disk 0 at (-d/2, -b/2) moving at +v/2 along x, disk 1 at
+// (d/2, b/2) at -v/2, the surfaces (3 - phase) v dt apart; dt the setup's, or the auto step of the pair;
+// max_steps collide()'s bound on each phase (until the touch, then until the separation). InputError for a
+// bad v, b or phase. The LAMMPS export of a [pairs] case starts its collisions from the same state.
+struct CollisionStart {
+  State state;
+  double dt = 0.0;
+  std::int64_t max_steps = 0;
+};
+CollisionStart collision_start(const CollisionSetup& setup);
 
 }  // namespace gb::sim

@@ -31,22 +31,27 @@ std::vector<PairDraw> draw_pairs(const core::PairsSpec& pairs) {
   return out;
 }
 
+CollisionSetup pair_setup(const core::Case& c, const contact::AnyLawParams& law, double speed,
+                          double impact) {
+  CollisionSetup s;
+  s.v = speed;
+  s.b = 2.0 * impact;
+  s.law = law;
+  s.dt = c.run.dt;
+  s.steps_per_contact = c.run.steps_per_contact;
+  s.friction_fraction = c.run.friction_dt_fraction;
+  s.integrator = c.run.integrator;
+  s.onset = c.run.onset;
+  return s;
+}
+
 std::vector<PairCollision> collide_pairs(const core::Case& c) {
   if (!c.is_pairs()) {
     throw InputError(fmt::format("{}: not a [pairs] case: run_pairs needs a [pairs] table", c.file.string()));
   }
   const auto law = contact::make_law(c.model);
   const auto run_one = [&](double speed, double impact) {
-    CollisionSetup s;
-    s.v = speed;
-    s.b = 2.0 * impact;
-    s.law = law;
-    s.dt = c.run.dt;
-    s.steps_per_contact = c.run.steps_per_contact;
-    s.friction_fraction = c.run.friction_dt_fraction;
-    s.integrator = c.run.integrator;
-    s.onset = c.run.onset;
-    return collide(s);
+    return collide(pair_setup(c, law, speed, impact));
   };
   std::vector<PairCollision> out;
   for (const auto& d : draw_pairs(c.pairs))

@@ -46,6 +46,10 @@ struct PairCollision {
 // calibrations; each through sim::collide with the case's [model] law and [run] step settings.
 std::vector<PairCollision> collide_pairs(const core::Case& c);
 
+// The collision of `c` at relative speed `speed` (sigma/tau) and impact parameter `impact` (b / (2 sigma)) with
+// the case's law (`law`, contact::make_law(c.model)) and [run] step settings: what collide_pairs runs.
+CollisionSetup pair_setup(const core::Case& c, const contact::AnyLawParams& law, double speed, double impact);
+
 struct PairsReport {
   std::size_t random = 0;      // random collisions run
   std::size_t head_on = 0;     // head-on calibration collisions run
